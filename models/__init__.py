@@ -1,0 +1,1 @@
+"""URDF models shipped with safeadmit_drake (see ``safeadmit_drake.arm``)."""

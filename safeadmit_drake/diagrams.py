@@ -1,0 +1,198 @@
+"""Diagram builders: the two-link arm, its environment and a controller.
+
+``build_diagram(scenario, controller)`` wires::
+
+    InteractionForce ─f_ext─┬──────────────▶ controller ──τ──▶ MultibodyPlant
+    Disturbance ──d──▶ Adder ─▶ EndEffectorForce ───────────────▲   │
+                                                                    q, v
+and logs the signals the controller exposes. Controllers are registered by
+name in :data:`CONTROLLER_BUILDERS`; each adds its systems, connects them
+to the shared ports and returns the ports it wants logged.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
+
+from safeadmit_drake.arm import add_two_link_arm, make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.design import design_proposed
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.systems.adaptive_gain import AdaptiveGain
+from safeadmit_drake.systems.disturbance import Disturbance
+from safeadmit_drake.systems.end_effector_force import EndEffectorForce
+from safeadmit_drake.systems.interaction_force import InteractionForce
+from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceModel
+from safeadmit_drake.systems.task_space_admittance_controller import (
+    TaskSpaceAdmittanceController,
+)
+
+
+@dataclasses.dataclass
+class Environment:
+    """Shared ports every controller connects to."""
+
+    plant: MultibodyPlant
+    plant_state: object
+    actuation: object
+    interaction_force: object
+
+
+@dataclasses.dataclass
+class ControllerParts:
+    """What a controller builder returns: its systems and the ports to log.
+
+    ``logged`` must contain ``task_state`` (E = [ξ - ξ_d; ξ̇]) and
+    ``actuation``; ``reference_state`` is logged when present.
+    """
+
+    systems: dict
+    logged: dict
+
+
+@dataclasses.dataclass
+class DiagramHandles:
+    """The built diagram's parts, for simulation and inspection."""
+
+    plant: MultibodyPlant
+    controller: ControllerParts
+    loggers: dict
+    initial_positions: np.ndarray
+
+
+def add_proposed_controller(builder, scenario, env):
+    """The paper's controller: SwitchedReferenceModel + AdaptiveGain + admittance law."""
+    design = design_proposed(scenario)
+    cfg = scenario.proposed
+    adm = scenario.admittance
+    reference = builder.AddNamedSystem(
+        "switched_reference_model",
+        SwitchedReferenceModel(
+            compliant=(cfg.compliant.stiffness, cfg.compliant.damping),
+            stiff=(cfg.stiff.stiffness, cfg.stiff.damping),
+            virtual_mass=adm.mass,
+            desired_position=scenario.desired_position,
+            bound=design.bound,
+            envelope=design.envelope,
+            switching_law=cfg.switching_law,
+            hysteresis=cfg.hysteresis,
+        ),
+    )
+    gain = builder.AddNamedSystem(
+        "adaptive_gain",
+        AdaptiveGain(design.initial_estimates, cfg.adaptation_rate, design.B_a, design.P),
+    )
+    controller = builder.AddNamedSystem(
+        "task_space_admittance_controller",
+        TaskSpaceAdmittanceController(
+            make_two_link_plant(), adm.mass, adm.damping, adm.stiffness, scenario.desired_position
+        ),
+    )
+    builder.Connect(env.interaction_force, reference.GetInputPort("interaction_force"))
+    builder.Connect(env.interaction_force, controller.GetInputPort("interaction_force"))
+    builder.Connect(env.plant_state, controller.GetInputPort("plant_state"))
+    builder.Connect(controller.GetOutputPort("task_state"), gain.GetInputPort("task_state"))
+    builder.Connect(reference.GetOutputPort("reference_state"), gain.GetInputPort("reference_state"))
+    builder.Connect(reference.GetOutputPort("mode"), gain.GetInputPort("mode"))
+    builder.Connect(gain.GetOutputPort("gain"), controller.GetInputPort("gain"))
+    builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
+    return ControllerParts(
+        systems={"reference": reference, "gain": gain, "controller": controller, "design": design},
+        logged={
+            "task_state": controller.GetOutputPort("task_state"),
+            "actuation": controller.GetOutputPort("actuation"),
+            "task_command": controller.GetOutputPort("task_command"),
+            "reference_state": reference.GetOutputPort("reference_state"),
+            "mode": reference.GetOutputPort("mode"),
+            "invariance_value": reference.GetOutputPort("invariance_value"),
+            "gain": gain.GetOutputPort("gain"),
+        },
+    )
+
+
+CONTROLLER_BUILDERS = {
+    "proposed": add_proposed_controller,
+}
+"""Controller name -> ``add(builder, scenario, env) -> ControllerParts``."""
+
+
+def add_interaction_force(builder, force):
+    """The scenario's :class:`InteractionForce` source."""
+    if force.profile == "table":
+        system = InteractionForce.from_table(force.times, force.values)
+    else:
+        system = InteractionForce(force.amplitude, force.profile)
+    return builder.AddNamedSystem("interaction_force", system)
+
+
+def add_disturbance(builder, dist, size):
+    """The scenario's :class:`Disturbance`, or a zero source when disabled."""
+    if not dist.enabled:
+        return builder.AddNamedSystem("disturbance", ConstantVectorSource(np.zeros(size)))
+    return builder.AddNamedSystem(
+        "disturbance",
+        Disturbance(
+            dist.gain,
+            sine_amplitude=dist.sine_amplitude,
+            sine_frequency=dist.sine_frequency,
+            random_amplitude=dist.random_amplitude,
+            start=dist.start,
+            end=dist.end,
+            sample_rate=dist.sample_rate,
+            seed=dist.seed,
+            hold=dist.hold,
+        ),
+    )
+
+
+def build_diagram(scenario, controller="proposed"):
+    """Build the closed loop of ``scenario`` with the named controller.
+
+    Returns
+    -------
+    diagram : Diagram
+    handles : DiagramHandles
+    """
+    if controller not in CONTROLLER_BUILDERS:
+        raise ScenarioError(
+            "controllers", f"unknown controller {controller!r}; known: {sorted(CONTROLLER_BUILDERS)}"
+        )
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    add_two_link_arm(plant)
+    plant.Finalize()
+    q0 = two_link_inverse_kinematics(scenario.desired_position, scenario.elbow)
+    plant.SetDefaultPositions(q0)
+
+    m = len(scenario.desired_position)
+    force = add_interaction_force(builder, scenario.force)
+    disturbance = add_disturbance(builder, scenario.disturbance, m)
+    total = builder.AddNamedSystem("total_end_effector_force", Adder(2, m))
+    applied = builder.AddNamedSystem("end_effector_force", EndEffectorForce(plant))
+    builder.Connect(force.get_output_port(), total.get_input_port(0))
+    builder.Connect(disturbance.get_output_port(), total.get_input_port(1))
+    builder.Connect(total.get_output_port(), applied.GetInputPort("force"))
+    builder.Connect(applied.GetOutputPort("spatial_force"), plant.get_applied_spatial_force_input_port())
+
+    env = Environment(
+        plant=plant,
+        plant_state=plant.get_state_output_port(),
+        actuation=plant.get_actuation_input_port(),
+        interaction_force=force.get_output_port(),
+    )
+    parts = CONTROLLER_BUILDERS[controller](builder, scenario, env)
+    logged = {
+        "interaction_force": force.get_output_port(),
+        "disturbance": disturbance.get_output_port(),
+        **parts.logged,
+    }
+    loggers = {
+        name: LogVectorOutput(port, builder, scenario.log_period) for name, port in logged.items()
+    }
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name(f"{scenario.name}:{controller}")
+    return diagram, DiagramHandles(plant, parts, loggers, q0)

@@ -1,0 +1,1 @@
+"""Control laws as pure numpy functions, testable without Drake."""

@@ -1,0 +1,41 @@
+"""Interaction force profiles (eq:external_force).
+
+As printed, ``a(1 - cos(0.3πt))`` on ``[10, 11)`` and ``a(1 + cos(0.3πt))``
+on ``[20, 21)`` make the force jump at t = 10, 11 and 21. ``paper-smooth``
+uses the evidently intended half-cosine ramps ``a(1 - cos(π(t-10)))`` and
+``a(1 + cos(π(t-20)))``, continuous with a continuous derivative; it is the
+default. ``paper-literal`` is the formula as printed.
+"""
+
+import numpy as np
+
+PROFILES = ("paper-smooth", "paper-literal", "table")
+
+
+def paper_force(t, amplitude, variant="paper-smooth"):
+    """Force of eq:external_force at time ``t`` for amplitude vector ``a``."""
+    a = np.asarray(amplitude, dtype=float)
+    if t < 10.0 or t >= 21.0:
+        shape = 0.0
+    elif t < 11.0:
+        phase = np.pi * (t - 10.0) if variant == "paper-smooth" else 0.3 * np.pi * t
+        shape = 1.0 - np.cos(phase)
+    elif t < 20.0:
+        shape = 2.0
+    else:
+        phase = np.pi * (t - 20.0) if variant == "paper-smooth" else 0.3 * np.pi * t
+        shape = 1.0 + np.cos(phase)
+    return shape * a
+
+
+def table_force(t, times, values):
+    """Piecewise-linear force through ``(times[k], values[k])``, held at the ends."""
+    values = np.asarray(values, dtype=float)
+    return np.array([np.interp(t, times, values[:, i]) for i in range(values.shape[1])])
+
+
+def force_bound(amplitude, variant="paper-smooth", times=(), values=()):
+    """``max_t |f_i(t)|`` per axis: ``2|a_i|`` for the paper profiles."""
+    if variant == "table":
+        return np.max(np.abs(np.asarray(values, dtype=float)), axis=0)
+    return 2.0 * np.abs(np.asarray(amplitude, dtype=float))

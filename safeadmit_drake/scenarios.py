@@ -1,0 +1,232 @@
+"""Typed scenarios, loadable from YAML with ``pydrake.common.yaml``.
+
+A :class:`Scenario` holds everything a run needs; its defaults are the
+paper's main simulation (``paper-tracking``). Named scenarios overlay YAML
+on those defaults; users overlay a ``--config`` file and ``--set`` paths.
+"""
+
+import dataclasses
+import typing
+
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.systems.analysis import SimulatorConfig
+
+from safeadmit_drake.errors import ScenarioError
+
+List = typing.List
+
+
+@dataclasses.dataclass
+class BoundConfig:
+    """Box ``|ξ_i| < k_ci(t) = offset + amplitude sin(frequency t + phase)`` (eq.xbound)."""
+
+    offset: List[float] = dataclasses.field(default_factory=lambda: [0.25, 0.35])
+    amplitude: List[float] = dataclasses.field(default_factory=lambda: [0.01, 0.0])
+    frequency: List[float] = dataclasses.field(default_factory=lambda: [-0.75, 0.0])
+    phase: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+
+
+@dataclasses.dataclass
+class AdmittanceConfig:
+    """Desired admittance ``M_a, D_a, K_a`` (diagonals) of eq.admittance."""
+
+    mass: List[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0])
+    damping: List[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
+    stiffness: List[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
+
+
+@dataclasses.dataclass
+class ForceConfig:
+    """Interaction force (eq:external_force).
+
+    ``profile`` is ``paper-smooth`` (default), ``paper-literal`` or ``table``
+    (piecewise linear through ``times`` and ``values``, one row per time).
+    """
+
+    profile: str = "paper-smooth"
+    amplitude: List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0])
+    times: List[float] = dataclasses.field(default_factory=list)
+    values: List[List[float]] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class DisturbanceConfig:
+    """``d(t) = sine_amplitude sin(sine_frequency t) + random_amplitude r_o`` on (start, end)."""
+
+    enabled: bool = True
+    sine_amplitude: float = 0.1
+    sine_frequency: float = 50.0
+    random_amplitude: float = 0.05
+    start: float = 15.0
+    end: float = 25.0
+    sample_rate: float = 1000.0
+    hold: str = "first_order"
+    seed: int = 0
+    gain: List[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0])
+
+
+@dataclasses.dataclass
+class ModeConfig:
+    """One reference mode ``A_p = [[0, I], [-diag(stiffness), -diag(damping)]]``."""
+
+    stiffness: List[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
+    damping: List[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
+
+
+@dataclasses.dataclass
+class ProposedConfig:
+    """The switched model-reference admittance controller of the paper.
+
+    ``envelope`` overrides ``D̄`` (computed from ``disturbance_bound`` by
+    eq.errorset when null). ``lyapunov`` is ``paper`` (the paper's 𝒫, checked
+    to be a CQLF) or ``sdp`` (solved for the given modes).
+    """
+
+    compliant: ModeConfig = dataclasses.field(default_factory=ModeConfig)
+    stiff: ModeConfig = dataclasses.field(
+        default_factory=lambda: ModeConfig(stiffness=[40.0, 40.0], damping=[50.0, 50.0])
+    )
+    switching_law: str = "hysteresis"
+    hysteresis: float = 1e-3
+    disturbance_bound: float = 0.15
+    envelope: typing.Optional[float] = None
+    gain_init: str = "nominal"
+    adaptation_rate: List[float] = dataclasses.field(default_factory=lambda: [10.0, 8.0])
+    lyapunov: str = "paper"
+
+
+@dataclasses.dataclass
+class Scenario:
+    """A complete run: arm, task, force, disturbance, controllers, numerics."""
+
+    name: str = "paper-tracking"
+    description: str = "The paper's main simulation: time-varying box, proposed controller."
+    duration: float = 30.0
+    controllers: List[str] = dataclasses.field(default_factory=lambda: ["proposed"])
+    desired_position: List[float] = dataclasses.field(default_factory=lambda: [0.1, 0.2])
+    elbow: str = "up"
+    bound: BoundConfig = dataclasses.field(default_factory=BoundConfig)
+    admittance: AdmittanceConfig = dataclasses.field(default_factory=AdmittanceConfig)
+    force: ForceConfig = dataclasses.field(default_factory=ForceConfig)
+    disturbance: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
+    proposed: ProposedConfig = dataclasses.field(default_factory=ProposedConfig)
+    simulator: SimulatorConfig = dataclasses.field(
+        default_factory=lambda: SimulatorConfig(
+            integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=0.1
+        )
+    )
+    log_period: float = 0.01
+
+
+NAMED_SCENARIOS = {
+    "paper-tracking": "{}",
+}
+"""Named scenarios as YAML overlays on the :class:`Scenario` defaults."""
+
+
+def scenario_names():
+    return sorted(NAMED_SCENARIOS)
+
+
+def load_scenario(name, config_file=None, overrides=(), duration=None):
+    """The named scenario, with a YAML file, ``path=value`` strings and a duration applied.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the unknown scenario, the bad field or the malformed YAML.
+    """
+    if name not in NAMED_SCENARIOS:
+        raise ScenarioError("scenario", f"unknown scenario {name!r}; known: {scenario_names()}")
+    scenario = _overlay(Scenario(), NAMED_SCENARIOS[name], "scenario")
+    scenario.name = name
+    if config_file is not None:
+        try:
+            with open(config_file) as stream:
+                text = stream.read()
+        except OSError as error:
+            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
+        scenario = _overlay(scenario, text, "--config")
+    for item in overrides:
+        scenario = apply_override(scenario, item)
+    if duration is not None:
+        scenario.duration = duration
+    return scenario
+
+
+def apply_override(scenario, item):
+    """Apply one ``path.to.field=value`` string (value parsed as YAML)."""
+    path, sep, text = item.partition("=")
+    if not sep or not path:
+        raise ScenarioError(item, "expected path.to.field=value")
+    hint = _field_type(scenario, path)
+    if hint is str:
+        value = text
+    else:
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ScenarioError(path, f"malformed value {text!r}") from None
+        if typing.get_origin(hint) is list and not isinstance(value, list):
+            raise ScenarioError(path, f"expected a list such as [1.0, 0.0], got {text!r}")
+        if _field_hints_of_type(hint) and not isinstance(value, dict):
+            raise ScenarioError(path, f"expected a mapping of fields, got {text!r}")
+    nested = value
+    for key in reversed(path.split(".")):
+        nested = {key: nested}
+    return _overlay(scenario, yaml.safe_dump(nested), path)
+
+
+def _field_type(scenario, path):
+    """The declared type of the field at ``path``; raises if there is none."""
+    node, hint = scenario, None
+    walked = []
+    for key in path.split("."):
+        walked.append(key)
+        hints = _field_hints(node)
+        if key not in hints:
+            raise ScenarioError(".".join(walked), "unknown field")
+        hint = hints[key]
+        node = getattr(node, key)
+    return hint
+
+
+def _field_hints(node):
+    """Field name -> type of a dataclass or a Drake struct (``__fields__``)."""
+    return _field_hints_of_type(type(node))
+
+
+def _field_hints_of_type(cls):
+    if dataclasses.is_dataclass(cls):
+        return typing.get_type_hints(cls)
+    fields = getattr(cls, "__fields__", ())
+    return {field.name: field.type for field in fields}
+
+
+def _overlay(scenario, text, field):
+    try:
+        yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        problem = getattr(error, "problem", None) or "cannot parse"
+        raise ScenarioError(field, f"malformed YAML{where}: {problem}") from None
+    try:
+        return yaml_load_typed(
+            schema=Scenario, data=text, defaults=scenario, retain_map_defaults=True
+        )
+    except AssertionError:
+        raise ScenarioError(field, "expected a mapping of fields") from None
+    except (RuntimeError, ValueError, TypeError) as error:
+        raise ScenarioError(field, _yaml_message(str(error))) from None
+
+
+def _yaml_message(text):
+    lines = text.strip().splitlines()
+    return lines[0].strip() if lines else "invalid value"
+
+
+def dump_scenario(scenario):
+    """The scenario as YAML text (loads back with :func:`yaml_load_typed`)."""
+    return yaml_dump_typed(scenario)

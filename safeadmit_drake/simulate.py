@@ -1,0 +1,77 @@
+"""Run a scenario's closed loop in the Drake Simulator and collect the logs."""
+
+import dataclasses
+import time
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+from safeadmit_drake.diagrams import build_diagram
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """Logged signals of one run.
+
+    ``signals[name]`` is an array ``(N, k)`` sampled at ``time`` (N,); names
+    are those the controller logs (``task_state``, ``actuation``, …) plus
+    ``interaction_force`` and ``disturbance``.
+    """
+
+    controller: str
+    time: np.ndarray
+    signals: dict
+    switch_events: list
+    wall_time_s: float
+    sim_time_s: float
+    num_steps: int
+    design: object = None
+
+    @property
+    def realtime_factor(self):
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
+
+    def save_npz(self, path):
+        """Write ``time`` and every signal to a compressed ``.npz`` file."""
+        np.savez_compressed(path, time=self.time, **self.signals)
+
+
+def simulate(scenario, controller="proposed"):
+    """Simulate ``scenario`` with the named controller for ``scenario.duration`` s.
+
+    The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``),
+    and the context accuracy that governs witness isolation is set to the
+    same value.
+    """
+    diagram, handles = build_diagram(scenario, controller)
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    context.SetAccuracy(scenario.simulator.accuracy)
+    start = time.perf_counter()
+    simulator.Initialize()
+    simulator.AdvanceTo(scenario.duration)
+    wall = time.perf_counter() - start
+
+    signals = {}
+    times = None
+    for name, logger in handles.loggers.items():
+        log = logger.FindLog(context)
+        if times is None:
+            times = log.sample_times().copy()
+        signals[name] = log.data().T.copy()
+
+    events = []
+    reference = handles.controller.systems.get("reference")
+    if reference is not None and hasattr(reference, "switch_events"):
+        events = reference.switch_events(reference.GetMyContextFromRoot(context))
+    return SimulationResult(
+        controller=controller,
+        time=times,
+        signals=signals,
+        switch_events=events,
+        wall_time_s=wall,
+        sim_time_s=scenario.duration,
+        num_steps=simulator.get_num_steps_taken(),
+        design=handles.controller.systems.get("design"),
+    )

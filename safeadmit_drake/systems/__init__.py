@@ -1,0 +1,1 @@
+"""Drake LeafSystems (and small Diagrams) of the controller and its environment."""

@@ -1,0 +1,41 @@
+"""Applies a world-frame force at the end effector of a MultibodyPlant."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.framework import LeafSystem
+
+
+class EndEffectorForce(LeafSystem):
+    """Turns a task-space force into the plant's ``applied_spatial_force``.
+
+    The force acts at the origin of frame ``frame_name`` (rigidly attached to
+    its body), along the world axes ``axes``; on the arm it adds
+    ``Jᵀ f`` to the generalized forces (eq.ELDynamics).
+
+    Input ports: ``force`` (len(axes)). Output ports: ``spatial_force``
+    (list of ExternallyAppliedSpatialForce).
+    """
+
+    def __init__(self, plant, frame_name="end_effector", axes=(0, 1)):
+        super().__init__()
+        frame = plant.GetFrameByName(frame_name)
+        self._axes = np.asarray(axes, dtype=int)
+        self._body_index = frame.body().index()
+        self._p_BoBq_B = frame.GetFixedPoseInBodyFrame().translation()
+        self._force = self.DeclareVectorInputPort("force", len(axes))
+        self.DeclareAbstractOutputPort(
+            "spatial_force",
+            lambda: AbstractValue.Make([ExternallyAppliedSpatialForce()]),
+            self._calc_spatial_force,
+        )
+
+    def _calc_spatial_force(self, context, output):
+        f_W = np.zeros(3)
+        f_W[self._axes] = self._force.Eval(context)
+        applied = ExternallyAppliedSpatialForce()
+        applied.body_index = self._body_index
+        applied.p_BoBq_B = self._p_BoBq_B
+        applied.F_Bq_W = SpatialForce(np.zeros(3), f_W)
+        output.set_value([applied])

@@ -1,0 +1,91 @@
+"""Task-space admittance law with computed torque (eq.erroradmittance, eq.controlinput)."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from safeadmit_drake.laws.admittance import admittance_command
+from safeadmit_drake.task_space import TaskSpaceModel
+
+
+class TaskSpaceAdmittanceController(LeafSystem):
+    """``τ`` that makes the arm obey the admittance law with ``u_c = K_p E + f_ext``.
+
+    ``u = ξ̈_d - M_a⁻¹(D_a ė + K_a e - u_c)`` (eq.erroradmittance, ``u_c`` of
+    eq:control) and ``τ = M J⁺(u - J̇q̇) + C q̇ + G - Jᵀ f_ext``
+    (eq.controlinput), all from the plant's own functions on a private
+    context, computed once per plant state (a cache entry).
+
+    Input ports: ``plant_state`` [q; v] (2n), ``interaction_force`` f_ext
+    (m), ``gain`` K_p row-major (m·2m).
+    Output ports: ``actuation`` τ (n); ``task_state`` E = [e; ė] (2m), which
+    depends on ``plant_state`` only; ``task_command`` u (m).
+
+    Parameters
+    ----------
+    plant : MultibodyPlant
+        A finalized plant of the arm (the controller's own model).
+    virtual_mass, damping, stiffness : array_like, shape (m,)
+        Diagonals of ``M_a``, ``D_a``, ``K_a``.
+    desired_position : array_like, shape (m,)
+        ``ξ_d`` (constant, so ``ξ̈_d = 0``).
+    """
+
+    def __init__(
+        self, plant, virtual_mass, damping, stiffness, desired_position, axes=(0, 1)
+    ):
+        super().__init__()
+        self._model = TaskSpaceModel(plant, axes=axes)
+        self._mass = np.asarray(virtual_mass, dtype=float)
+        self._damping = np.asarray(damping, dtype=float)
+        self._stiffness = np.asarray(stiffness, dtype=float)
+        self._xi_d = np.asarray(desired_position, dtype=float)
+        m = self._xi_d.size
+        n = plant.num_positions()
+        self._m = m
+        self._x = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self._f = self.DeclareVectorInputPort("interaction_force", m)
+        self._K = self.DeclareVectorInputPort("gain", 2 * m * m)
+        self._kinematics = self.DeclareCacheEntry(
+            description="task_space_kinematics",
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(None).Clone, calc=self._calc_kinematics
+            ),
+            prerequisites_of_calc={self._x.ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "actuation", n, self._calc_actuation,
+            prerequisites_of_calc={self._x.ticket(), self._f.ticket(), self._K.ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "task_state", 2 * m, self._calc_task_state,
+            prerequisites_of_calc={self._x.ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "task_command", m, self._calc_task_command,
+            prerequisites_of_calc={self._x.ticket(), self._f.ticket(), self._K.ticket()},
+        )
+
+    def _calc_kinematics(self, context, value):
+        value.set_value(self._model.evaluate(self._x.Eval(context)))
+
+    def _error_state(self, kin):
+        return np.concatenate([kin.position - self._xi_d, kin.velocity])
+
+    def _command(self, context, kin):
+        E = self._error_state(kin)
+        K = self._K.Eval(context).reshape(self._m, 2 * self._m)
+        u_c = K @ E + self._f.Eval(context)
+        m = self._m
+        return admittance_command(E[:m], E[m:], u_c, self._mass, self._damping, self._stiffness)
+
+    def _calc_actuation(self, context, output):
+        kin = self._kinematics.Eval(context)
+        u = self._command(context, kin)
+        output.SetFromVector(TaskSpaceModel.computed_torque(kin, u, self._f.Eval(context)))
+
+    def _calc_task_state(self, context, output):
+        output.SetFromVector(self._error_state(self._kinematics.Eval(context)))
+
+    def _calc_task_command(self, context, output):
+        output.SetFromVector(self._command(context, self._kinematics.Eval(context)))
