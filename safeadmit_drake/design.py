@@ -102,12 +102,14 @@ def design_proposed(scenario):
     m = len(scenario.desired_position)
     if cfg.switching_law not in SWITCHING_LAWS:
         raise ScenarioError(
-            "proposed.switching_law", f"expected one of {list(SWITCHING_LAWS)}, got {cfg.switching_law!r}"
+            "proposed.switching_law",
+            f"expected one of {list(SWITCHING_LAWS)}, got {cfg.switching_law!r}",
         )
     _require_positive("proposed.hysteresis", [cfg.hysteresis])
     if cfg.gain_init not in GAIN_INITIALIZATIONS:
         raise ScenarioError(
-            "proposed.gain_init", f"expected one of {list(GAIN_INITIALIZATIONS)}, got {cfg.gain_init!r}"
+            "proposed.gain_init",
+            f"expected one of {list(GAIN_INITIALIZATIONS)}, got {cfg.gain_init!r}",
         )
     _require_size("proposed.adaptation_rate", cfg.adaptation_rate, m)
     _require_positive("proposed.adaptation_rate", cfg.adaptation_rate)
@@ -142,10 +144,13 @@ def design_proposed(scenario):
             "desired_position",
             f"ξ_d lies outside the shrunken safe set k_c - D̄ (D̄ = {envelope:.4g})",
         )
-    f_bound = force_bound(scenario.force.amplitude, scenario.force.profile,
-                          scenario.force.times, scenario.force.values)
-    margin = a2_condition_margin(modes[1][0], shrunken_min, scenario.desired_position,
-                                 f_bound, adm.mass)
+    f_bound = force_bound(
+        scenario.force.amplitude,
+        scenario.force.profile,
+        scenario.force.times,
+        scenario.force.values,
+    )
+    margin = a2_condition_margin(modes[1][0], shrunken_min, scenario.desired_position, f_bound, adm.mass)
     if np.any(margin < 0):
         i = int(np.argmin(margin))
         raise ScenarioError(

@@ -157,7 +157,8 @@ def build_diagram(scenario, controller="proposed"):
     """
     if controller not in CONTROLLER_BUILDERS:
         raise ScenarioError(
-            "controllers", f"unknown controller {controller!r}; known: {sorted(CONTROLLER_BUILDERS)}"
+            "controllers",
+            f"unknown controller {controller!r}; known: {sorted(CONTROLLER_BUILDERS)}",
         )
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
@@ -188,9 +189,7 @@ def build_diagram(scenario, controller="proposed"):
         "disturbance": disturbance.get_output_port(),
         **parts.logged,
     }
-    loggers = {
-        name: LogVectorOutput(port, builder, scenario.log_period) for name, port in logged.items()
-    }
+    loggers = {name: LogVectorOutput(port, builder, scenario.log_period) for name, port in logged.items()}
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     diagram = builder.Build()

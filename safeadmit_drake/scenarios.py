@@ -213,9 +213,7 @@ def _overlay(scenario, text, field):
         problem = getattr(error, "problem", None) or "cannot parse"
         raise ScenarioError(field, f"malformed YAML{where}: {problem}") from None
     try:
-        return yaml_load_typed(
-            schema=Scenario, data=text, defaults=scenario, retain_map_defaults=True
-        )
+        return yaml_load_typed(schema=Scenario, data=text, defaults=scenario, retain_map_defaults=True)
     except AssertionError:
         raise ScenarioError(field, "expected a mapping of fields") from None
     except (RuntimeError, ValueError, TypeError) as error:

@@ -171,11 +171,7 @@ class SwitchedReferenceModel(LeafSystem):
         axes = np.arange(m)
         e_r, e_r_dot = x[:m], x[m:]
         f = self._force.Eval(context)
-        accel = (
-            -self._stiffness[p, axes] * e_r
-            - self._damping[p, axes] * e_r_dot
-            + self._inv_mass * f
-        )
+        accel = -self._stiffness[p, axes] * e_r - self._damping[p, axes] * e_r_dot + self._inv_mass * f
         derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_r_dot, accel]))
 
     def axis_terms(self, context, i):
@@ -185,8 +181,15 @@ class SwitchedReferenceModel(LeafSystem):
         force_accel = self._inv_mass[i] * self._force.Eval(context)[i]
         k, k_dot, k_ddot = self._bound.evaluate_axis(context.get_time(), i)
         return box_axis_terms(
-            e_r, e_r_dot, force_accel, self._stiffness[1, i], self._damping[1, i],
-            self._xi_d[i], k - self._envelope, k_dot, k_ddot,
+            e_r,
+            e_r_dot,
+            force_accel,
+            self._stiffness[1, i],
+            self._damping[1, i],
+            self._xi_d[i],
+            k - self._envelope,
+            k_dot,
+            k_ddot,
         )
 
     def invariance_value(self, context, i):
@@ -227,4 +230,3 @@ class SwitchedReferenceModel(LeafSystem):
             events.append(node.event)
             node = node.previous
         return events[::-1]
-

@@ -31,9 +31,7 @@ class TaskSpaceAdmittanceController(LeafSystem):
         ``ξ_d`` (constant, so ``ξ̈_d = 0``).
     """
 
-    def __init__(
-        self, plant, virtual_mass, damping, stiffness, desired_position, axes=(0, 1)
-    ):
+    def __init__(self, plant, virtual_mass, damping, stiffness, desired_position, axes=(0, 1)):
         super().__init__()
         self._model = TaskSpaceModel(plant, axes=axes)
         self._mass = np.asarray(virtual_mass, dtype=float)
@@ -48,21 +46,25 @@ class TaskSpaceAdmittanceController(LeafSystem):
         self._K = self.DeclareVectorInputPort("gain", 2 * m * m)
         self._kinematics = self.DeclareCacheEntry(
             description="task_space_kinematics",
-            value_producer=ValueProducer(
-                allocate=AbstractValue.Make(None).Clone, calc=self._calc_kinematics
-            ),
+            value_producer=ValueProducer(allocate=AbstractValue.Make(None).Clone, calc=self._calc_kinematics),
             prerequisites_of_calc={self._x.ticket()},
         )
         self.DeclareVectorOutputPort(
-            "actuation", n, self._calc_actuation,
+            "actuation",
+            n,
+            self._calc_actuation,
             prerequisites_of_calc={self._x.ticket(), self._f.ticket(), self._K.ticket()},
         )
         self.DeclareVectorOutputPort(
-            "task_state", 2 * m, self._calc_task_state,
+            "task_state",
+            2 * m,
+            self._calc_task_state,
             prerequisites_of_calc={self._x.ticket()},
         )
         self.DeclareVectorOutputPort(
-            "task_command", m, self._calc_task_command,
+            "task_command",
+            m,
+            self._calc_task_command,
             prerequisites_of_calc={self._x.ticket(), self._f.ticket(), self._K.ticket()},
         )
 
