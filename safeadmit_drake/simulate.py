@@ -26,6 +26,7 @@ class SimulationResult:
     sim_time_s: float
     num_steps: int
     design: object = None
+    extra: dict = dataclasses.field(default_factory=dict)
 
     @property
     def realtime_factor(self):

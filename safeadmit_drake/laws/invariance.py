@@ -29,7 +29,7 @@ invariance_function_array = np.vectorize(invariance_function, otypes=[float])
 """Elementwise :func:`invariance_function`."""
 
 
-def box_axis_terms(e_r, e_r_dot, force_accel, stiffness, damping, xi_d, eta, eta_dot, eta_ddot):
+def box_axis_terms(e_r, e_r_dot, force_accel, stiffness, xi_d, eta, eta_dot, eta_ddot):
     """``(h, ḣ, γ)`` of one axis's upper and lower reference constraints.
 
     The reference position is ``ξ_r = ξ_d + e_r`` (``ξ_d`` constant) and the
@@ -37,20 +37,22 @@ def box_axis_terms(e_r, e_r_dot, force_accel, stiffness, damping, xi_d, eta, eta
     ``h = ξ_r - η̄`` with ``ḣ = ė_r - η̄̇``; the lower one, ``-ξ_r - η̄``,
     mirrors the signs.
 
-    ``γ`` is the paper's ``A_2 Ē_r + B_a f_ext`` projected on the
-    constraint, including the bound's own second derivative: the stiff
-    mode's ``ḧ`` with the position on the constraint boundary (``Ē_r`` of
-    eq.A2cond) and the current velocity. Under eq.A2cond this ``γ`` is
-    negative everywhere, as the paper states, so Φ is finite and
-    continuous; evaluated at the current position instead, ``γ`` turns
-    positive near ``ξ_d`` and Φ would jump to infinity.
+    ``γ ≜ A_2 Ē_r + B_a f_ext`` projected on the constraint, with the bound's
+    own second derivative, where ``Ē_r`` is the reference at rest on the
+    constraint boundary, as in eq.A2cond: the stiff mode's ``ḧ`` where a
+    braking reference comes to rest. Under eq.A2cond this ``γ`` is negative
+    everywhere, as the paper states, so Φ is finite and continuous. It is
+    conservative: along the braking path the stiff mode's damping adds more
+    deceleration than its spring lacks before the boundary. (Evaluated at
+    the current position instead, ``γ`` turns positive near ``ξ_d`` and Φ
+    jumps to infinity.)
 
     Parameters
     ----------
     force_accel : float
         ``(B_a f_ext)_i``, the force's acceleration on the axis.
-    stiffness, damping : float
-        Magnitudes of the stiff mode, ``A_2``'s lower row ``[-k, -d]``.
+    stiffness : float
+        Magnitude of the stiff mode's stiffness (``A_2``'s lower-left ``-k``).
 
     Returns
     -------
@@ -58,9 +60,8 @@ def box_axis_terms(e_r, e_r_dot, force_accel, stiffness, damping, xi_d, eta, eta
         Each ``(h, ḣ, γ)``.
     """
     xi_r = xi_d + e_r
-    common = force_accel - damping * e_r_dot
-    upper_accel = common - stiffness * (eta - xi_d)
-    lower_accel = common - stiffness * (-eta - xi_d)
+    upper_accel = force_accel - stiffness * (eta - xi_d)
+    lower_accel = force_accel - stiffness * (-eta - xi_d)
     upper = (xi_r - eta, e_r_dot - eta_dot, upper_accel - eta_ddot)
     lower = (-xi_r - eta, -e_r_dot - eta_dot, -lower_accel - eta_ddot)
     return upper, lower

@@ -185,7 +185,6 @@ class SwitchedReferenceModel(LeafSystem):
             e_r_dot,
             force_accel,
             self._stiffness[1, i],
-            self._damping[1, i],
             self._xi_d[i],
             k - self._envelope,
             k_dot,
