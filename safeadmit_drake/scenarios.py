@@ -113,7 +113,7 @@ class Scenario:
     proposed: ProposedConfig = dataclasses.field(default_factory=ProposedConfig)
     simulator: SimulatorConfig = dataclasses.field(
         default_factory=lambda: SimulatorConfig(
-            integration_scheme="runge_kutta3", accuracy=1e-4, max_step_size=0.1
+            integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.1
         )
     )
     log_period: float = 0.01

@@ -43,6 +43,7 @@ class TaskSpaceModel:
         self.world = plant.world_frame()
         self.axes = np.asarray(axes, dtype=int)
         self.num_positions = plant.num_positions()
+        self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
 
     def evaluate(self, x):
         """All task-space terms at plant state ``x = [q; v]``."""
@@ -57,7 +58,9 @@ class TaskSpaceModel:
             ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
         )[self.axes, 0]
         M = plant.CalcMassMatrix(ctx)
-        bias = plant.CalcBiasTerm(ctx) - plant.CalcGravityGeneralizedForces(ctx)
+        bias = plant.CalcBiasTerm(ctx)
+        if self._has_gravity:
+            bias = bias - plant.CalcGravityGeneralizedForces(ctx)
         v = x[self.num_positions :]
         return TaskSpaceState(p[self.axes], J @ v, J, Jdot_v, M, bias, v)
 
@@ -66,8 +69,19 @@ class TaskSpaceModel:
         """``τ = M v̇ + C q̇ + G - Jᵀ f_ext`` with ``v̇ = J⁺(u - J̇q̇)`` (eq.controlinput)."""
         J = state.jacobian
         rhs = u - state.bias_acceleration
-        if J.shape[0] == J.shape[1]:
+        if J.shape == (2, 2):
+            vdot = _solve_2x2(J, rhs)
+        elif J.shape[0] == J.shape[1]:
             vdot = np.linalg.solve(J, rhs)
         else:
             vdot = np.linalg.pinv(J) @ rhs
         return state.mass_matrix @ vdot + state.bias_force - J.T @ f_ext
+
+
+def _solve_2x2(A, b):
+    """``A⁻¹ b`` by Cramer's rule (a tenth of ``np.linalg.solve``'s cost at this size)."""
+    a, c, d, e = A.ravel().tolist()
+    det = a * e - c * d
+    if det == 0.0:
+        raise np.linalg.LinAlgError("singular Jacobian: the arm is at a kinematic singularity")
+    return np.array([(e * b[0] - c * b[1]) / det, (a * b[1] - d * b[0]) / det])

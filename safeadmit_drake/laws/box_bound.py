@@ -6,6 +6,7 @@ paper's ``k_c1(t) = 0.25 + 0.01 sin(-0.75 t)`` is offset 0.25, amplitude
 """
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -41,10 +42,14 @@ class BoxBound:
 
     def evaluate_axis(self, t, i):
         """``(k_c, k̇_c, k̈_c)`` of axis ``i`` as Python floats (the fast scalar path)."""
-        a, w = float(self.amplitude[i]), float(self.frequency[i])
-        angle = w * t + float(self.phase[i])
+        offset, a, w, phase = self._axis_parameters[i]
+        angle = w * t + phase
         s, c = math.sin(angle), math.cos(angle)
-        return float(self.offset[i]) + a * s, a * w * c, -a * w * w * s
+        return offset + a * s, a * w * c, -a * w * w * s
+
+    @functools.cached_property
+    def _axis_parameters(self):
+        return list(zip(*(v.tolist() for v in (self.offset, self.amplitude, self.frequency, self.phase))))
 
     def minimum(self):
         """Smallest half-width over all time, per axis."""

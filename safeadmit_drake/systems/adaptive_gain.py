@@ -41,6 +41,7 @@ class AdaptiveGain(LeafSystem):
         self._gamma = np.asarray(adaptation_rate, dtype=float)
         self._B_a = np.asarray(B_a, dtype=float)
         self._P = np.asarray(P, dtype=float)
+        self._rows = np.arange(m)
         self._E = self.DeclareVectorInputPort("task_state", n)
         self._E_r = self.DeclareVectorInputPort("reference_state", n)
         self._mode = self.DeclareVectorInputPort("mode", m)
@@ -65,6 +66,5 @@ class AdaptiveGain(LeafSystem):
         rate = adaptive_gain_rate(self._gamma, self._B_a, self._P, E - self._E_r.Eval(context), E)
         mode = self._mode.Eval(context).astype(int)
         rates = np.zeros(self._shape)
-        rows = np.arange(self._shape[1])
-        rates[mode - 1, rows, :] = rate
+        rates[mode - 1, self._rows, :] = rate
         derivatives.get_mutable_vector().SetFromVector(rates.ravel())

@@ -22,8 +22,10 @@ class EndEffectorForce(LeafSystem):
         super().__init__()
         frame = plant.GetFrameByName(frame_name)
         self._axes = np.asarray(axes, dtype=int)
-        self._body_index = frame.body().index()
-        self._p_BoBq_B = frame.GetFixedPoseInBodyFrame().translation()
+        self._applied = ExternallyAppliedSpatialForce()
+        self._applied.body_index = frame.body().index()
+        self._applied.p_BoBq_B = frame.GetFixedPoseInBodyFrame().translation()
+        self._zero = np.zeros(3)
         self._force = self.DeclareVectorInputPort("force", len(axes))
         self.DeclareAbstractOutputPort(
             "spatial_force",
@@ -34,8 +36,5 @@ class EndEffectorForce(LeafSystem):
     def _calc_spatial_force(self, context, output):
         f_W = np.zeros(3)
         f_W[self._axes] = self._force.Eval(context)
-        applied = ExternallyAppliedSpatialForce()
-        applied.body_index = self._body_index
-        applied.p_BoBq_B = self._p_BoBq_B
-        applied.F_Bq_W = SpatialForce(np.zeros(3), f_W)
-        output.set_value([applied])
+        self._applied.F_Bq_W = SpatialForce(self._zero, f_W)
+        output.set_value([self._applied])

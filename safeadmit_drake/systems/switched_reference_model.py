@@ -126,6 +126,9 @@ class SwitchedReferenceModel(LeafSystem):
         self._envelope = float(envelope)
         self._law = switching_law
         self._epsilon = float(hysteresis)
+        self._axis_constants = list(
+            zip(self._inv_mass.tolist(), self._stiffness[1].tolist(), self._xi_d.tolist())
+        )
 
         self._force = self.DeclareVectorInputPort("interaction_force", m)
         state_index = self.DeclareContinuousState(m, m, 0)
@@ -166,29 +169,23 @@ class SwitchedReferenceModel(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        p = context.get_discrete_state(0).get_value().astype(int) - 1
+        stiff = context.get_discrete_state(0).get_value() > 1.5
         m = self._m
-        axes = np.arange(m)
         e_r, e_r_dot = x[:m], x[m:]
-        f = self._force.Eval(context)
-        accel = -self._stiffness[p, axes] * e_r - self._damping[p, axes] * e_r_dot + self._inv_mass * f
+        k = np.where(stiff, self._stiffness[1], self._stiffness[0])
+        d = np.where(stiff, self._damping[1], self._damping[0])
+        accel = self._inv_mass * self._force.Eval(context) - k * e_r - d * e_r_dot
         derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_r_dot, accel]))
 
     def axis_terms(self, context, i):
         """Upper and lower ``(h, ḣ, γ)`` of axis ``i`` (see ``box_axis_terms``)."""
         x = context.get_continuous_state_vector()
         e_r, e_r_dot = x[i], x[self._m + i]
-        force_accel = self._inv_mass[i] * self._force.Eval(context)[i]
+        inv_mass, stiffness, xi_d = self._axis_constants[i]
+        force_accel = inv_mass * self._force.Eval(context)[i]
         k, k_dot, k_ddot = self._bound.evaluate_axis(context.get_time(), i)
         return box_axis_terms(
-            e_r,
-            e_r_dot,
-            force_accel,
-            self._stiffness[1, i],
-            self._xi_d[i],
-            k - self._envelope,
-            k_dot,
-            k_ddot,
+            e_r, e_r_dot, force_accel, stiffness, xi_d, k - self._envelope, k_dot, k_ddot
         )
 
     def invariance_value(self, context, i):

@@ -69,25 +69,24 @@ class TaskSpaceAdmittanceController(LeafSystem):
         )
 
     def _calc_kinematics(self, context, value):
-        value.set_value(self._model.evaluate(self._x.Eval(context)))
+        kin = self._model.evaluate(self._x.Eval(context))
+        value.set_value((kin, np.concatenate([kin.position - self._xi_d, kin.velocity])))
 
-    def _error_state(self, kin):
-        return np.concatenate([kin.position - self._xi_d, kin.velocity])
-
-    def _command(self, context, kin):
-        E = self._error_state(kin)
+    def _command(self, context, E, f_ext):
         K = self._K.Eval(context).reshape(self._m, 2 * self._m)
-        u_c = K @ E + self._f.Eval(context)
+        u_c = K @ E + f_ext
         m = self._m
         return admittance_command(E[:m], E[m:], u_c, self._mass, self._damping, self._stiffness)
 
     def _calc_actuation(self, context, output):
-        kin = self._kinematics.Eval(context)
-        u = self._command(context, kin)
-        output.SetFromVector(TaskSpaceModel.computed_torque(kin, u, self._f.Eval(context)))
+        kin, E = self._kinematics.Eval(context)
+        f_ext = self._f.Eval(context)
+        u = self._command(context, E, f_ext)
+        output.SetFromVector(TaskSpaceModel.computed_torque(kin, u, f_ext))
 
     def _calc_task_state(self, context, output):
-        output.SetFromVector(self._error_state(self._kinematics.Eval(context)))
+        output.SetFromVector(self._kinematics.Eval(context)[1])
 
     def _calc_task_command(self, context, output):
-        output.SetFromVector(self._command(context, self._kinematics.Eval(context)))
+        E = self._kinematics.Eval(context)[1]
+        output.SetFromVector(self._command(context, E, self._f.Eval(context)))

@@ -1,0 +1,48 @@
+"""Wall time and real-time factor of the ``paper-tracking`` scenario.
+
+Runs the scenario several times in this process (after one warm-up run
+that also pays the imports) and prints each run's wall time, steps and
+real-time factor, then the best and median. Extra arguments are ``--set``
+style overrides, e.g. ``simulator.accuracy=1e-4``.
+
+Usage: python benchmarks/bench_paper_tracking.py [--repeat N] [path=value ...]
+"""
+
+import argparse
+import statistics
+import time
+
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.simulate import simulate
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("overrides", nargs="*")
+    args = parser.parse_args()
+    scenario = load_scenario("paper-tracking", overrides=args.overrides)
+    start = time.perf_counter()
+    simulate(scenario)
+    print(f"warm-up (includes first diagram build): {time.perf_counter() - start:.2f} s")
+    walls = []
+    for k in range(args.repeat):
+        start = time.perf_counter()
+        result = simulate(scenario)
+        total = time.perf_counter() - start
+        walls.append(result.wall_time_s)
+        print(
+            f"run {k + 1}: simulate {result.wall_time_s:.3f} s (build + simulate {total:.3f} s), "
+            f"{result.num_steps} steps, {len(result.switch_events)} switches, "
+            f"real-time factor {result.realtime_factor:.1f}"
+        )
+    best, median = min(walls), statistics.median(walls)
+    duration = scenario.duration
+    print(
+        f"{duration:g} s simulated: best {best:.3f} s (RTF {duration / best:.1f}), "
+        f"median {median:.3f} s (RTF {duration / median:.1f})"
+    )
+
+
+if __name__ == "__main__":
+    main()
