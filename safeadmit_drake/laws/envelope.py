@@ -18,9 +18,10 @@ def envelope_terms(stiffness, damping):
     """
     k1 = -np.asarray(stiffness, dtype=float)
     k2 = -np.asarray(damping, dtype=float)
-    delta = np.sqrt(k2**2 + 4.0 * k1)
-    if np.any(~np.isfinite(delta)) or np.any(delta <= 0):
+    discriminant = k2**2 + 4.0 * k1
+    if np.any(discriminant <= 0):
         raise ValueError("eq.errorbound needs real distinct poles (damping² > 4 stiffness)")
+    delta = np.sqrt(discriminant)
     lam1 = (k2 - delta) / 2.0
     lam2 = (k2 + delta) / 2.0
     t_s = np.log(lam2 / lam1) / (lam1 - lam2)

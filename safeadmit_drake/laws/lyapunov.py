@@ -44,10 +44,15 @@ def common_lyapunov_function(matrices):
     n = matrices[0].shape[0]
     prog = MathematicalProgram()
     P = prog.NewSymmetricContinuousVariables(n, "P")
-    prog.AddPositiveSemidefiniteConstraint(P - np.eye(n))
+    prog.AddPositiveSemidefiniteConstraint(_affine(P, lambda i, j: P[i, j], -np.eye(n)))
     for A in matrices:
-        prog.AddPositiveSemidefiniteConstraint(-(A.T @ P + P @ A) - np.eye(n))
-    prog.AddLinearCost(np.trace(P))
+        lyapunov = _affine(
+            P,
+            lambda i, j, A=A: -sum(A[k, i] * P[k, j] + P[i, k] * A[k, j] for k in range(n)),
+            -np.eye(n),
+        )
+        prog.AddPositiveSemidefiniteConstraint(lyapunov)
+    prog.AddLinearCost(sum(P[i, i] for i in range(n)))
     result = Solve(prog)
     if not result.is_success():
         raise NoCommonLyapunovError(
@@ -58,3 +63,10 @@ def common_lyapunov_function(matrices):
     if not is_common_lyapunov(P_value, matrices):
         raise NoCommonLyapunovError("the SDP solution is not a common Lyapunov function")
     return P_value
+
+
+def _affine(P, entry, offset):
+    """Symbolic matrix ``entry(i, j) + offset[i, j]`` built entry by entry
+    (numpy's object-array arithmetic warns on Drake expressions)."""
+    n = P.shape[0]
+    return np.array([[entry(i, j) + offset[i, j] for j in range(n)] for i in range(n)])

@@ -1,0 +1,30 @@
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from safeadmit_drake.arm import add_two_link_arm, two_link_inverse_kinematics
+from safeadmit_drake.systems.end_effector_force import EndEffectorForce
+from safeadmit_drake.task_space import TaskSpaceModel
+
+
+def test_applied_force_adds_jacobian_transpose_f_to_the_arm():
+    force = np.array([1.5, -0.7])
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(MultibodyPlant(0.0))
+    add_two_link_arm(plant)
+    plant.Finalize()
+    source = builder.AddSystem(ConstantVectorSource(force))
+    applied = builder.AddSystem(EndEffectorForce(plant))
+    zero_torque = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
+    builder.Connect(source.get_output_port(), applied.GetInputPort("force"))
+    builder.Connect(applied.GetOutputPort("spatial_force"), plant.get_applied_spatial_force_input_port())
+    builder.Connect(zero_torque.get_output_port(), plant.get_actuation_input_port())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    q = two_link_inverse_kinematics([0.1, 0.2])
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, q)
+    vdot = diagram.EvalTimeDerivatives(context).get_vector().CopyToVector()[2:]
+    state = TaskSpaceModel(plant).evaluate(np.r_[q, 0, 0])
+    np.testing.assert_allclose(state.mass_matrix @ vdot, state.jacobian.T @ force, atol=1e-12)
