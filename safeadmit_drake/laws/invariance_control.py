@@ -1,0 +1,119 @@
+"""Invariance control of the plant input on a box (invariance baseline).
+
+Baseline (iii) of the paper's comparison, Kimmel and Hirche, T-RO 2017
+(``hirche``), after Wolff and Buss 2004. EXACT, as the paper states them
+in section II-A: per constraint ``y ≤ 0`` of relative degree 2 the
+invariance function Φ of eq.Phidef with a design ``γ < 0``, the set
+``G = {Φ ≤ 0}``, the sufficient condition ``ÿ ≤ γ`` on ``∂G``, and
+``Φ_max = max_j Φ_j`` for several constraints. RECONSTRUCTED (baselines.md
+§3): the corrective law for this plant, the per-axis combination, the
+pull-back and the blending.
+
+On ``ξ̈ = u`` (eq.controlinput) with the box ``|ξ_i| < k_ci(t)``
+(eq.xbound, eq.constraints) each axis has an upper constraint
+``y = ξ - k_c`` (``ÿ = u - k̈_c``) and a lower one ``y = -ξ - k_c``
+(``ÿ = -u - k̈_c``). Their input-output linearising corrective inputs are
+``u_cor = γ + k̈_c`` and ``u_cor = -γ - k̈_c``. The nominal input is the
+plain admittance law (eq.erroradmittance with ``u_c = f_ext``). The
+multi-constraint QP ``min ‖u - u_nom‖`` subject to ``ÿ_j ≤ γ`` for every
+constraint with ``Φ_j ≥ 0`` separates by axis:
+
+- upper active (``Φ_upper ≥ 0``): ``u = min(u_nom, γ + k̈_c - c Φ_upper)``;
+- lower active (``Φ_lower ≥ 0``): ``u = max(u, -γ - k̈_c + c Φ_lower)``;
+
+the lower bound wins when both are active (only possible for ``k_c ≈ 0``).
+For one constraint this is the classic switch: with ``ẏ > 0``,
+``Φ̇(u_nom) > 0`` exactly when ``ÿ(u_nom) > γ``. ``Φ ≥ 0`` rather than
+``Φ = 0`` makes "on the boundary" meaningful in sampled time.
+
+The pull-back ``-c Φ`` (``c ≥ 0``) is the recovery: once ``Φ > 0`` (after a
+sampling overshoot or a disturbance), ``ÿ = γ`` would only hold Φ
+constant; ``ÿ = γ - c Φ`` drives it back to 0.
+
+The ``blended`` variant is a RECONSTRUCTION, not Wolff, Weber and Buss
+(CDC 2007), whose continuous mode transitions could not be retrieved: over
+the band ``-δ < Φ < 0`` it mixes ``u = (1 - λ) u_nom + λ u_switched`` with
+``λ = clip((Φ + δ)/δ, 0, 1)``, so ``λ = 1`` on ``∂G`` and the invariance
+condition still holds there.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from safeadmit_drake.laws.invariance import invariance_function
+
+
+@dataclasses.dataclass
+class InvarianceTerms:
+    """The invariance-control law's output at one state, per axis.
+
+    Attributes
+    ----------
+    u : ndarray
+        Task acceleration command.
+    phi_upper, phi_lower : ndarray
+        Φ of eq.Phidef of the upper and lower constraint.
+    """
+
+    u: np.ndarray
+    phi_upper: np.ndarray
+    phi_lower: np.ndarray
+
+    @property
+    def phi_max(self):
+        """``Φ_max`` per axis (section II-A)."""
+        return np.maximum(self.phi_upper, self.phi_lower)
+
+
+def box_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma):
+    """Φ of the upper and lower box constraints of each axis (eq.Phidef).
+
+    Returns
+    -------
+    phi_upper, phi_lower : ndarray
+    """
+    m = len(xi)
+    phi_upper = np.empty(m)
+    phi_lower = np.empty(m)
+    for i in range(m):
+        phi_upper[i] = invariance_function(xi[i] - k_c[i], xi_dot[i] - k_c_dot[i], gamma)
+        phi_lower[i] = invariance_function(-xi[i] - k_c[i], -xi_dot[i] - k_c_dot[i], gamma)
+    return phi_upper, phi_lower
+
+
+def invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_back, blend_band=None):
+    """The invariance-controlled input ``u`` of the module docstring.
+
+    Parameters
+    ----------
+    u_nom : array_like, shape (m,)
+        Nominal task acceleration (the admittance law).
+    xi, xi_dot : array_like, shape (m,)
+        End-effector position and velocity.
+    k_c, k_c_dot, k_c_ddot : array_like, shape (m,)
+        Box half-width and its derivatives (eq.xbound).
+    gamma : float
+        Braking deceleration ``γ < 0`` of eq.Phidef.
+    pull_back : float
+        Recovery gain ``c ≥ 0`` (1/s²).
+    blend_band : float, optional
+        ``δ > 0`` of the blended variant; ``None`` for the switched law.
+
+    Returns
+    -------
+    InvarianceTerms
+    """
+    u_nom = np.asarray(u_nom, dtype=float)
+    phi_upper, phi_lower = box_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma)
+    upper_limit = gamma + k_c_ddot - pull_back * np.maximum(phi_upper, 0.0)
+    lower_limit = -gamma - k_c_ddot + pull_back * np.maximum(phi_lower, 0.0)
+    if blend_band is None:
+        u = np.where(phi_upper >= 0.0, np.minimum(u_nom, upper_limit), u_nom)
+        u = np.where(phi_lower >= 0.0, np.maximum(u, lower_limit), u)
+    else:
+        weight_upper = np.clip((phi_upper + blend_band) / blend_band, 0.0, 1.0)
+        weight_lower = np.clip((phi_lower + blend_band) / blend_band, 0.0, 1.0)
+        u = u_nom + weight_upper * (np.minimum(u_nom, upper_limit) - u_nom)
+        u = u + weight_lower * (np.maximum(u, lower_limit) - u)
+    return InvarianceTerms(u=u, phi_upper=phi_upper, phi_lower=phi_lower)

@@ -1,0 +1,170 @@
+"""Ports, reference and computed torque shared by the comparison controllers.
+
+The three baselines of the paper's comparison (invariance control, ABLF,
+PPC) stand behind the same ports as the proposed controller. Each
+integrates the plain admittance reference of baselines.md §0,
+
+``M_a ë_m + D_a ė_m + K_a e_m = f_ext`` (eq.admittance with ``u_c = f_ext``),
+
+from ``E_m(0) = 0`` (the arm starts at rest at ``ξ_d``), optionally passes
+``ξ_m = ξ_d + e_m`` through the C² soft clip of
+:mod:`safeadmit_drake.laws.soft_clip` to get the tracked reference ``ξ_r``,
+computes a task acceleration ``u`` by its own law, and applies it by the
+computed torque of eq.controlinput, so that ``ξ̈ = u`` up to the
+unmeasured disturbance.
+"""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
+
+from safeadmit_drake.laws.soft_clip import soft_clip
+from safeadmit_drake.task_space import TaskSpaceModel
+
+
+class BaselineController(LeafSystem):
+    """Base of the baseline controllers; subclasses define ``_calc_command``.
+
+    Input ports: ``plant_state`` [q; v] (2n), ``interaction_force`` f_ext (m).
+    Output ports: ``actuation`` τ (n); ``task_state`` E = [ξ - ξ_d; ξ̇] (2m),
+    which depends on ``plant_state`` only; ``task_command`` u (m);
+    ``admittance_state`` ``E_m = [e_m; ė_m]`` (2m), the plain admittance
+    reference; ``reference_state`` ``[ξ_r - ξ_d; ξ̇_r]`` (2m), the reference
+    the controller tracks (``E_m`` itself when it is not clipped).
+    State: continuous ``E_m`` (2m).
+
+    Parameters
+    ----------
+    plant : MultibodyPlant
+        A finalized plant of the arm (the controller's own model).
+    virtual_mass, damping, stiffness : array_like, shape (m,)
+        Diagonals of ``M_a``, ``D_a``, ``K_a``.
+    desired_position : array_like, shape (m,)
+        ``ξ_d`` (constant).
+    bound : BoxBound
+        The box ``|ξ_i| < k_ci(t)`` (eq.xbound).
+    clip_bound : callable, optional
+        ``t -> (c, ċ, c̈)``, the half-widths the reference is soft-clipped
+        into; ``None`` tracks ``ξ_m`` unclipped.
+    clip_band : float
+        Band ``w`` of the soft clip.
+    """
+
+    def __init__(
+        self,
+        plant,
+        virtual_mass,
+        damping,
+        stiffness,
+        desired_position,
+        bound,
+        clip_bound=None,
+        clip_band=0.0,
+        axes=(0, 1),
+    ):
+        super().__init__()
+        self._model = TaskSpaceModel(plant, axes=axes)
+        self._mass = np.asarray(virtual_mass, dtype=float)
+        self._damping = np.asarray(damping, dtype=float)
+        self._stiffness = np.asarray(stiffness, dtype=float)
+        self._xi_d = np.asarray(desired_position, dtype=float)
+        self._bound = bound
+        self._clip_bound = clip_bound
+        self._clip_band = float(clip_band)
+        m = self._xi_d.size
+        n = plant.num_positions()
+        self._m = m
+        self._x = self.DeclareVectorInputPort("plant_state", 2 * n)
+        self._f = self.DeclareVectorInputPort("interaction_force", m)
+        state_index = self.DeclareContinuousState(m, m, 0)
+        self._kinematics = self._declare_cache("task_space_kinematics", self._calc_kinematics, (self._x,))
+        self._reference = self._declare_cache(
+            "tracked_reference", self._calc_reference, (self._f,), [self.time_ticket(), self.xc_ticket()]
+        )
+        self._command = self._declare_cache(
+            "task_command", self._calc_command, (), [self.all_sources_ticket()]
+        )
+        self.DeclareVectorOutputPort(
+            "actuation", n, self._calc_actuation, prerequisites_of_calc={self.all_sources_ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "task_state", 2 * m, self._calc_task_state, prerequisites_of_calc={self._x.ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "task_command",
+            m,
+            lambda context, output: output.SetFromVector(self._command.Eval(context)),
+            prerequisites_of_calc={self.all_sources_ticket()},
+        )
+        self.DeclareStateOutputPort("admittance_state", state_index)
+        self.DeclareVectorOutputPort(
+            "reference_state",
+            2 * m,
+            self._calc_reference_state,
+            prerequisites_of_calc={self.time_ticket(), self.xc_ticket(), self._f.ticket()},
+        )
+
+    def _declare_cache(self, description, calc, ports, tickets=()):
+        return self.DeclareCacheEntry(
+            description=description,
+            value_producer=ValueProducer(
+                allocate=AbstractValue.Make(None).Clone,
+                calc=lambda context, value: value.set_value(calc(context)),
+            ),
+            prerequisites_of_calc={port.ticket() for port in ports} | set(tickets),
+        )
+
+    def _declare_clip_counter(self, clipped):
+        """Count, per axis, the simulator steps that start with the law clipped.
+
+        ``clipped(context)`` returns a boolean array (m); the counts are the
+        output port ``clip_count`` (m).
+        """
+
+        def count(context, discrete_state):
+            flags = clipped(context)
+            if np.any(flags):
+                counts = discrete_state.get_mutable_vector(index)
+                counts.SetFromVector(counts.CopyToVector() + flags)
+            return EventStatus.Succeeded()
+
+        index = self.DeclareDiscreteState(np.zeros(self._m))
+        self.DeclarePerStepDiscreteUpdateEvent(count)
+        self.DeclareStateOutputPort("clip_count", index)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        x = context.get_continuous_state_vector().CopyToVector()
+        e_m, e_m_dot = x[: self._m], x[self._m :]
+        accel = (self._f.Eval(context) - self._damping * e_m_dot - self._stiffness * e_m) / self._mass
+        derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_m_dot, accel]))
+
+    def _calc_kinematics(self, context):
+        kin = self._model.evaluate(self._x.Eval(context))
+        return kin, np.concatenate([kin.position - self._xi_d, kin.velocity])
+
+    def _calc_reference(self, context):
+        """``(ξ_r, ξ̇_r, ξ̈_r)``: ``ξ_m`` and its derivatives, soft-clipped if asked."""
+        x = context.get_continuous_state_vector().CopyToVector()
+        m = self._m
+        e_m, e_m_dot = x[:m], x[m:]
+        accel = (self._f.Eval(context) - self._damping * e_m_dot - self._stiffness * e_m) / self._mass
+        if self._clip_bound is None:
+            return self._xi_d + e_m, e_m_dot, accel
+        c, c_dot, c_ddot = self._clip_bound(context.get_time())
+        return soft_clip(self._xi_d + e_m, e_m_dot, accel, c, c_dot, c_ddot, self._clip_band)
+
+    def _calc_command(self, context):
+        """Task acceleration ``u`` (m) at ``context``; defined by each baseline."""
+        raise NotImplementedError
+
+    def _calc_actuation(self, context, output):
+        kin, _ = self._kinematics.Eval(context)
+        u = self._command.Eval(context)
+        output.SetFromVector(TaskSpaceModel.computed_torque(kin, u, self._f.Eval(context)))
+
+    def _calc_task_state(self, context, output):
+        output.SetFromVector(self._kinematics.Eval(context)[1])
+
+    def _calc_reference_state(self, context, output):
+        xi_r, xi_r_dot, _ = self._reference.Eval(context)
+        output.SetFromVector(np.concatenate([xi_r - self._xi_d, xi_r_dot]))
