@@ -18,6 +18,11 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
 
 from safeadmit_drake.arm import add_two_link_arm, make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.baseline_diagrams import (
+    add_ablf_controller,
+    add_invariance_controller,
+    add_ppc_controller,
+)
 from safeadmit_drake.design import design_proposed
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.systems.adaptive_gain import AdaptiveGain
@@ -114,6 +119,9 @@ def add_proposed_controller(builder, scenario, env):
 
 CONTROLLER_BUILDERS = {
     "proposed": add_proposed_controller,
+    "invariance": add_invariance_controller,
+    "ablf": add_ablf_controller,
+    "ppc": add_ppc_controller,
 }
 """Controller name -> ``add(builder, scenario, env) -> ControllerParts``."""
 

@@ -97,6 +97,63 @@ class ProposedConfig:
 
 
 @dataclasses.dataclass
+class InvarianceConfig:
+    """The invariance-control baseline (Kimmel and Hirche 2017, reconstructed).
+
+    ``gamma`` is the braking ``γ < 0`` of eq.Phidef, ``pull_back`` the
+    recovery gain ``c`` (1/s²), ``margin`` tightens the box to
+    ``k_c - margin``. ``sample_period`` is the period of a sampled (digital)
+    law; 0 makes the input a pure function of the state. ``blended``
+    selects the blended reconstruction with band ``blend_band``.
+    """
+
+    gamma: float = -2.0
+    pull_back: float = 100.0
+    margin: float = 1e-3
+    sample_period: float = 0.0
+    blended: bool = False
+    blend_band: float = 0.01
+
+
+@dataclasses.dataclass
+class AblfConfig:
+    """The ABLF baseline (Tee, Yan and Li 2010, reconstructed).
+
+    Gains ``kappa1, kappa2, beta``; the admittance reference is soft-clipped
+    into ``k_c - margin`` with band ``band``; ``clip`` is the fraction of the
+    barrier distance beyond which ``z₁`` is clipped.
+    """
+
+    kappa1: float = 5.0
+    kappa2: float = 20.0
+    beta: float = 1e-3
+    margin: float = 0.01
+    band: float = 0.05
+    clip: float = 0.999
+
+
+@dataclasses.dataclass
+class PpcConfig:
+    """The PPC baseline (Bechlioulis–Rovithakis form, reconstructed).
+
+    Funnel ``ρ(t) = (rho_initial - rho_final) e^{-decay_rate t} + rho_final``,
+    gains ``k1, k2``. ``reference`` is ``clipped`` (the admittance reference
+    soft-clipped into ``k_c - ρ - margin`` with band ``band``) or ``raw``;
+    ``clip`` is the largest ``|e|/ρ`` used in the law.
+    """
+
+    rho_initial: float = 0.05
+    rho_final: float = 0.01
+    decay_rate: float = 1.0
+    k1: float = 2.0
+    k2: float = 20.0
+    reference: str = "clipped"
+    margin: float = 0.0
+    band: float = 0.05
+    clip: float = 0.999
+
+
+@dataclasses.dataclass
 class Scenario:
     """A complete run: arm, task, force, disturbance, controllers, numerics."""
 
@@ -111,6 +168,9 @@ class Scenario:
     force: ForceConfig = dataclasses.field(default_factory=ForceConfig)
     disturbance: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
     proposed: ProposedConfig = dataclasses.field(default_factory=ProposedConfig)
+    invariance: InvarianceConfig = dataclasses.field(default_factory=InvarianceConfig)
+    ablf: AblfConfig = dataclasses.field(default_factory=AblfConfig)
+    ppc: PpcConfig = dataclasses.field(default_factory=PpcConfig)
     simulator: SimulatorConfig = dataclasses.field(
         default_factory=lambda: SimulatorConfig(
             integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.1
@@ -121,6 +181,16 @@ class Scenario:
 
 NAMED_SCENARIOS = {
     "paper-tracking": "{}",
+    "paper-comparison": """
+description: "The paper's comparison: constant box 0.35, proposed vs invariance control, ABLF, PPC."
+bound: {offset: [0.35, 0.35], amplitude: [0.0, 0.0]}
+controllers: [proposed, invariance, ablf, ppc]
+""",
+    "paper-comparison-tight": """
+description: "The comparison in the box (0.25, 0.35), where the force pushes the admittance out."
+bound: {offset: [0.25, 0.35], amplitude: [0.0, 0.0]}
+controllers: [proposed, invariance, ablf, ppc]
+""",
 }
 """Named scenarios as YAML overlays on the :class:`Scenario` defaults."""
 
