@@ -1,0 +1,101 @@
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    Demultiplexer,
+    Gain,
+    LogVectorOutput,
+    TrajectorySource,
+)
+from pydrake.trajectories import PiecewisePolynomial
+
+from safeadmit_drake.laws.residual_observer import ramp_lag, residual_update
+from safeadmit_drake.single_link import (
+    DAMPING,
+    INERTIA,
+    LINK_LENGTH,
+    TORQUE_CONSTANT,
+    make_single_link_plant,
+)
+from safeadmit_drake.systems.residual_observer import ResidualObserver
+
+T = 1e-3
+
+
+def _observer(gain):
+    return ResidualObserver(INERTIA, DAMPING, TORQUE_CONSTANT, LINK_LENGTH, gain, T)
+
+
+def _closed_loop(gain, torque_source, voltage, duration):
+    """Single-link plant under a held voltage and an external torque, observed."""
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(make_single_link_plant())
+    torque = builder.AddSystem(torque_source)
+    volts = builder.AddSystem(ConstantVectorSource([voltage]))
+    motor = builder.AddSystem(Gain(TORQUE_CONSTANT, 1))
+    joint = builder.AddSystem(Demultiplexer(2, 1))
+    observer = builder.AddSystem(_observer(gain))
+    builder.Connect(torque.get_output_port(), plant.get_applied_generalized_force_input_port())
+    builder.Connect(volts.get_output_port(), motor.get_input_port())
+    builder.Connect(motor.get_output_port(), plant.get_actuation_input_port())
+    builder.Connect(plant.get_state_output_port(), joint.get_input_port())
+    builder.Connect(joint.get_output_port(1), observer.GetInputPort("measured_velocity"))
+    builder.Connect(volts.get_output_port(), observer.GetInputPort("voltage"))
+    torque_log = LogVectorOutput(observer.GetOutputPort("torque_estimate"), builder, T)
+    force_log = LogVectorOutput(observer.GetOutputPort("force_estimate"), builder, T)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+    simulator.get_mutable_integrator().set_maximum_step_size(T)
+    simulator.AdvanceTo(duration)
+    context = simulator.get_context()
+    log = torque_log.FindLog(context)
+    return log.sample_times(), log.data()[0], force_log.FindLog(context).data()[0]
+
+
+@pytest.mark.parametrize("gain", [50.0, 200.0])
+@pytest.mark.parametrize("torque, voltage", [(0.2, 0.0), (-0.1, 2.0)])
+def test_estimate_converges_to_a_constant_torque(gain, torque, voltage):
+    t, r, f = _closed_loop(gain, ConstantVectorSource([torque]), voltage, 12.0 / gain)
+    assert r[-1] == pytest.approx(torque, rel=1e-4)
+    assert f[-1] == pytest.approx(torque / LINK_LENGTH, rel=1e-4)
+    # Sampled first-order lag: r_k = τ (1 - (1 - K_O T)^k), 63 % after ~1/K_O.
+    k = np.round(t / T)
+    np.testing.assert_allclose(r, torque * (1 - (1 - gain * T) ** k), atol=2e-3 * abs(torque))
+
+
+@pytest.mark.parametrize("gain", [50.0, 100.0])
+def test_estimate_lags_a_torque_ramp_by_one_over_the_gain(gain):
+    slope, duration = 0.3, 15.0 / gain
+    ramp = PiecewisePolynomial.FirstOrderHold([0.0, 1.0], [[0.0, slope]])
+    t, r, _ = _closed_loop(gain, TrajectorySource(ramp), 0.5, duration)
+    lag = t[-1] - r[-1] / slope
+    assert lag == pytest.approx(ramp_lag(gain, T), abs=2e-5)
+    assert lag == pytest.approx(1.0 / gain, abs=T)
+
+
+def test_output_equals_the_sample_before_and_after_the_commit():
+    observer = _observer(100.0)
+    context = observer.CreateDefaultContext()
+    observer.GetInputPort("measured_velocity").FixValue(context, [0.4])
+    observer.GetInputPort("voltage").FixValue(context, [1.0])
+    observer.ExecuteInitializationEvents(context)
+    torque = observer.GetOutputPort("torque_estimate")
+    assert torque.Eval(context)[0] == 0.0
+
+    context.SetTime(T)
+    observer.GetInputPort("measured_velocity").FixValue(context, [0.9])
+    expected = 100.0 * residual_update(0.0, 0.4, 0.9, TORQUE_CONSTANT * 1.0, T, INERTIA, DAMPING, 100.0)
+    before = torque.Eval(context)[0]
+    context.SetDiscreteState(observer.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).CopyToVector())
+    after = torque.Eval(context)[0]
+    assert before == pytest.approx(expected, rel=1e-12)
+    assert after == pytest.approx(expected, rel=1e-12)
+    assert observer.GetOutputPort("force_estimate").Eval(context)[0] == pytest.approx(expected / LINK_LENGTH)
+
+
+def test_rejects_an_unstable_sampled_gain():
+    with pytest.raises(ValueError):
+        ResidualObserver(INERTIA, DAMPING, TORQUE_CONSTANT, LINK_LENGTH, 1000.0, T)
