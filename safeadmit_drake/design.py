@@ -28,6 +28,10 @@ from safeadmit_drake.laws.lyapunov import (
 from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS
 from safeadmit_drake.systems.switched_reference_model import SWITCHING_LAWS
 
+ARM_TASK_AXES = {"two-link": 2, "single-link": 1}
+"""Task axes of each arm a scenario can name: the two-link arm's tip (x, y),
+the single link's angle θ."""
+
 
 @dataclasses.dataclass
 class ProposedDesign:
@@ -59,8 +63,11 @@ def task_bound(scenario):
 def validate_common(scenario):
     """Checks every controller needs: sizes, horizon, admittance, force, numerics."""
     m = len(scenario.desired_position)
-    if m != 2:
-        raise ScenarioError("desired_position", f"the two-link arm has 2 task axes, got {m}")
+    if scenario.arm not in ARM_TASK_AXES:
+        raise ScenarioError("arm", f"expected one of {list(ARM_TASK_AXES)}, got {scenario.arm!r}")
+    axes = ARM_TASK_AXES[scenario.arm]
+    if m != axes:
+        raise ScenarioError("desired_position", f"the {scenario.arm} arm has {axes} task axes, got {m}")
     _require_positive("duration", [scenario.duration])
     _require_positive("log_period", [scenario.log_period])
     _require_positive("simulator.accuracy", [scenario.simulator.accuracy])

@@ -163,6 +163,10 @@ def build_diagram(scenario, controller="proposed"):
     diagram : Diagram
     handles : DiagramHandles
     """
+    if scenario.arm != "two-link":  # the single link; its builder rejects unknown arms
+        from safeadmit_drake.single_link_diagram import build_single_link_diagram
+
+        return build_single_link_diagram(scenario, controller)
     if controller not in CONTROLLER_BUILDERS:
         raise ScenarioError(
             "controllers",

@@ -154,12 +154,44 @@ class PpcConfig:
 
 
 @dataclasses.dataclass
+class HardwareConfig:
+    """The single-link experiment (``arm: single-link``; eq.hardwareeq).
+
+    ``inertia``, ``damping``, ``torque_constant`` and ``link_length`` are the
+    controller's and observer's model of the testbed (``J_eq``, ``B_eq``,
+    ``A_m``, ``l``); the simulated link always has the identified values of
+    :mod:`safeadmit_drake.single_link`, so changing these studies model
+    error. The controller runs at ``control_rate`` (Hz) with its voltage
+    held between samples and clipped to ``±voltage_limit`` by the amplifier.
+    Sensors: an encoder with ``encoder_counts`` per revolution and a
+    tachometer with noise uniform in ``±tachometer_noise`` (rad/s), drawn
+    once per sample from ``noise_seed``. ``observer_gain`` is ``K_O`` (1/s)
+    of the residual observer; ``force_feedback`` is ``estimate`` (the
+    observer's ``f̂``, as on the testbed) or ``true`` (the simulated force,
+    an ablation). The push is the scenario's ``force`` (a tip force, N).
+    """
+
+    inertia: float = 0.0023
+    damping: float = 0.0844
+    torque_constant: float = 0.129
+    link_length: float = 0.1525
+    voltage_limit: float = 10.0
+    control_rate: float = 1000.0
+    encoder_counts: int = 4096
+    tachometer_noise: float = 0.05
+    noise_seed: int = 0
+    observer_gain: float = 100.0
+    force_feedback: str = "estimate"
+
+
+@dataclasses.dataclass
 class Scenario:
     """A complete run: arm, task, force, disturbance, controllers, numerics."""
 
     name: str = "paper-tracking"
     description: str = "The paper's main simulation: time-varying box, proposed controller."
     duration: float = 30.0
+    arm: str = "two-link"
     controllers: List[str] = dataclasses.field(default_factory=lambda: ["proposed"])
     desired_position: List[float] = dataclasses.field(default_factory=lambda: [0.1, 0.2])
     elbow: str = "up"
@@ -168,6 +200,7 @@ class Scenario:
     force: ForceConfig = dataclasses.field(default_factory=ForceConfig)
     disturbance: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
     proposed: ProposedConfig = dataclasses.field(default_factory=ProposedConfig)
+    hardware: HardwareConfig = dataclasses.field(default_factory=HardwareConfig)
     invariance: InvarianceConfig = dataclasses.field(default_factory=InvarianceConfig)
     ablf: AblfConfig = dataclasses.field(default_factory=AblfConfig)
     ppc: PpcConfig = dataclasses.field(default_factory=PpcConfig)
@@ -181,6 +214,24 @@ class Scenario:
 
 NAMED_SCENARIOS = {
     "paper-tracking": "{}",
+    "hardware-single-link": """
+description: "The single-link experiment in simulation: 1 kHz controller, noisy sensors, estimated force."
+arm: single-link
+duration: 30.0
+controllers: [proposed]
+desired_position: [0.0]
+bound: {offset: [0.25], amplitude: [0.0], frequency: [0.0], phase: [0.0]}
+admittance: {mass: [1.0], damping: [8.0], stiffness: [5.0]}
+force: {profile: paper-smooth, amplitude: [0.75]}
+disturbance: {enabled: false, gain: [1.0]}
+proposed:
+  compliant: {stiffness: [5.0], damping: [8.0]}
+  stiff: {stiffness: [20.0], damping: [25.0]}
+  disturbance_bound: 0.05
+  adaptation_rate: [10.0]
+simulator: {integration_scheme: runge_kutta3, accuracy: 1.0e-6, max_step_size: 1.0e-3}
+log_period: 0.001
+""",
     "paper-comparison": """
 description: "The paper's comparison: constant box 0.35, proposed vs invariance control, ABLF, PPC."
 bound: {offset: [0.35, 0.35], amplitude: [0.0, 0.0]}

@@ -75,4 +75,11 @@ def simulate(scenario, controller="proposed"):
         sim_time_s=scenario.duration,
         num_steps=simulator.get_num_steps_taken(),
         design=handles.controller.systems.get("design"),
+        extra=_extra(handles, context),
     )
+
+
+def _extra(handles, context):
+    """Controller-specific figures: ``systems["extra"](root_context) -> dict``, if provided."""
+    extra = handles.controller.systems.get("extra")
+    return extra(context) if extra is not None else {}

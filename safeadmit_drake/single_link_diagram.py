@@ -1,0 +1,240 @@
+"""The single-link experiment in simulation: sampled controller, noisy sensors, estimated force.
+
+``build_single_link_diagram(scenario, controller)`` wires::
+
+    InteractionForce ─f─▶ Adder ─▶ Gain(l) ─τ_ext──────────────▶ MultibodyPlant ─[θ; ω]─┐
+    Disturbance ──d──────▲                                         ▲ (single link)         │
+                                                  Gain(A_m) ◀─ Saturation(±V_max) ◀─V─┐    │
+                                                                   │ applied V         │    │
+    Encoder ◀─θ─┬─ Demultiplexer ◀─────────────────────────────────┼───────────────────┼────┘
+    Tachometer ◀─ω┘                                                ▼                   │
+        θ_m, ω_m ───────────────────────▶ ResidualObserver ─f̂─▶ controller (1 kHz) ────┘
+
+The plant is continuous; the controller and observer update every
+``1/hardware.control_rate`` s, the voltage is held in between. The
+controller receives the observer's ``f̂`` (or the true force, when
+``hardware.force_feedback`` is ``true``). Logged: ``task_state`` (the true
+``[θ - θ_d; ω]``), ``actuation`` (the applied voltage), ``interaction_force``
+(true ``f_ext``), ``force_estimate``, ``disturbance``, ``measured_angle``,
+``measured_velocity`` and the controller's own signals.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import (
+    Adder,
+    ConstantVectorSource,
+    Demultiplexer,
+    Gain,
+    LogVectorOutput,
+    Saturation,
+)
+
+from safeadmit_drake.design import design_proposed, validate_common
+from safeadmit_drake.diagrams import (
+    ControllerParts,
+    DiagramHandles,
+    add_disturbance,
+    add_interaction_force,
+)
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.hardware_metrics import hardware_summary
+from safeadmit_drake.single_link import LINK_LENGTH, TORQUE_CONSTANT, add_single_link_arm
+from safeadmit_drake.systems.encoder import Encoder
+from safeadmit_drake.systems.residual_observer import ResidualObserver
+from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
+from safeadmit_drake.systems.tachometer import Tachometer
+
+FORCE_FEEDBACK = ("estimate", "true")
+
+
+@dataclasses.dataclass
+class SingleLinkEnvironment:
+    """Ports a single-link controller connects to."""
+
+    measured_angle: object
+    measured_velocity: object
+    force: object
+    voltage: object
+
+
+def validate_hardware(scenario):
+    """Check the ``hardware`` section; returns it.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the offending field.
+    """
+    validate_common(scenario)
+    hw = scenario.hardware
+    for name in (
+        "inertia",
+        "torque_constant",
+        "link_length",
+        "voltage_limit",
+        "control_rate",
+        "observer_gain",
+    ):
+        if not getattr(hw, name) > 0:
+            raise ScenarioError(f"hardware.{name}", f"must be positive, got {getattr(hw, name)}")
+    for name in ("damping", "tachometer_noise"):
+        if getattr(hw, name) < 0:
+            raise ScenarioError(f"hardware.{name}", f"must be nonnegative, got {getattr(hw, name)}")
+    if hw.encoder_counts < 1:
+        raise ScenarioError("hardware.encoder_counts", f"must be at least 1, got {hw.encoder_counts}")
+    if hw.observer_gain >= hw.control_rate:
+        raise ScenarioError(
+            "hardware.observer_gain",
+            f"the sampled observer needs K_O < control_rate ({hw.control_rate:g}), got {hw.observer_gain:g}",
+        )
+    if hw.force_feedback not in FORCE_FEEDBACK:
+        raise ScenarioError(
+            "hardware.force_feedback", f"expected one of {list(FORCE_FEEDBACK)}, got {hw.force_feedback!r}"
+        )
+    return hw
+
+
+def add_single_link_proposed_controller(builder, scenario, env):
+    """The paper's controller on the link, sampled at ``hardware.control_rate``."""
+    design = design_proposed(scenario)
+    cfg = scenario.proposed
+    adm = scenario.admittance
+    hw = scenario.hardware
+    controller = builder.AddNamedSystem(
+        "single_link_proposed_controller",
+        SingleLinkProposedController(
+            design,
+            (adm.mass, adm.damping, adm.stiffness),
+            scenario.desired_position,
+            (hw.inertia, hw.damping, hw.torque_constant, hw.link_length),
+            1.0 / hw.control_rate,
+            cfg.adaptation_rate,
+            switching_law=cfg.switching_law,
+            hysteresis=cfg.hysteresis,
+        ),
+    )
+    builder.Connect(env.measured_angle, controller.GetInputPort("measured_angle"))
+    builder.Connect(env.measured_velocity, controller.GetInputPort("measured_velocity"))
+    builder.Connect(env.force, controller.GetInputPort("force_estimate"))
+    builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
+    return ControllerParts(
+        systems={"reference": controller, "controller": controller, "design": design},
+        logged={
+            "voltage_command": controller.GetOutputPort("voltage"),
+            "reference_state": controller.GetOutputPort("reference_state"),
+            "mode": controller.GetOutputPort("mode"),
+            "invariance_value": controller.GetOutputPort("invariance_value"),
+            "gain": controller.GetOutputPort("gain"),
+        },
+    )
+
+
+SINGLE_LINK_CONTROLLER_BUILDERS = {
+    "proposed": add_single_link_proposed_controller,
+}
+"""Controller name -> ``add(builder, scenario, env: SingleLinkEnvironment) -> ControllerParts``."""
+
+
+def build_single_link_diagram(scenario, controller="proposed"):
+    """Build the single-link closed loop of ``scenario`` with the named controller.
+
+    Returns
+    -------
+    diagram : Diagram
+    handles : DiagramHandles
+        ``handles.controller.systems`` also holds the ``observer`` and an
+        ``extra(root_context) -> dict`` giving :func:`hardware_summary`.
+    """
+    hw = validate_hardware(scenario)
+    if controller not in SINGLE_LINK_CONTROLLER_BUILDERS:
+        raise ScenarioError(
+            "controllers",
+            f"unknown controller {controller!r} for the single link; "
+            f"known: {sorted(SINGLE_LINK_CONTROLLER_BUILDERS)}",
+        )
+    period = 1.0 / hw.control_rate
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    add_single_link_arm(plant)
+    plant.Finalize()
+    q0 = np.asarray(scenario.desired_position, dtype=float)
+    plant.SetDefaultPositions(q0)
+
+    force = add_interaction_force(builder, scenario.force)
+    disturbance = add_disturbance(builder, scenario.disturbance, 1)
+    tip_force = builder.AddNamedSystem("tip_force", Adder(2, 1))
+    tip_torque = builder.AddNamedSystem("tip_torque", Gain(LINK_LENGTH, 1))
+    builder.Connect(force.get_output_port(), tip_force.get_input_port(0))
+    builder.Connect(disturbance.get_output_port(), tip_force.get_input_port(1))
+    builder.Connect(tip_force.get_output_port(), tip_torque.get_input_port())
+    builder.Connect(tip_torque.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+    amplifier = builder.AddNamedSystem("amplifier", Saturation([-hw.voltage_limit], [hw.voltage_limit]))
+    motor = builder.AddNamedSystem("motor", Gain(TORQUE_CONSTANT, 1))
+    builder.Connect(amplifier.get_output_port(), motor.get_input_port())
+    builder.Connect(motor.get_output_port(), plant.get_actuation_input_port())
+
+    joint = builder.AddNamedSystem("joint_state", Demultiplexer(2, 1))
+    builder.Connect(plant.get_state_output_port(), joint.get_input_port())
+    encoder = builder.AddNamedSystem("encoder", Encoder(hw.encoder_counts))
+    tachometer = builder.AddNamedSystem(
+        "tachometer", Tachometer(hw.tachometer_noise, hw.control_rate, seed=hw.noise_seed)
+    )
+    builder.Connect(joint.get_output_port(0), encoder.GetInputPort("angle"))
+    builder.Connect(joint.get_output_port(1), tachometer.GetInputPort("angular_velocity"))
+
+    observer = builder.AddNamedSystem(
+        "residual_observer",
+        ResidualObserver(
+            hw.inertia, hw.damping, hw.torque_constant, hw.link_length, hw.observer_gain, period
+        ),
+    )
+    builder.Connect(tachometer.GetOutputPort("measured_velocity"), observer.GetInputPort("measured_velocity"))
+    builder.Connect(amplifier.get_output_port(), observer.GetInputPort("voltage"))
+
+    offset = builder.AddNamedSystem("desired_state", ConstantVectorSource([-q0[0], 0.0]))
+    task_state = builder.AddNamedSystem("task_state", Adder(2, 2))
+    builder.Connect(plant.get_state_output_port(), task_state.get_input_port(0))
+    builder.Connect(offset.get_output_port(), task_state.get_input_port(1))
+
+    feedback = (
+        observer.GetOutputPort("force_estimate")
+        if hw.force_feedback == "estimate"
+        else force.get_output_port()
+    )
+    env = SingleLinkEnvironment(
+        measured_angle=encoder.GetOutputPort("measured_angle"),
+        measured_velocity=tachometer.GetOutputPort("measured_velocity"),
+        force=feedback,
+        voltage=amplifier.get_input_port(),
+    )
+    parts = SINGLE_LINK_CONTROLLER_BUILDERS[controller](builder, scenario, env)
+    logged = {
+        **parts.logged,
+        "task_state": task_state.get_output_port(),
+        "actuation": amplifier.get_output_port(),
+        "interaction_force": force.get_output_port(),
+        "force_estimate": observer.GetOutputPort("force_estimate"),
+        "disturbance": disturbance.get_output_port(),
+        "measured_angle": encoder.GetOutputPort("measured_angle"),
+        "measured_velocity": tachometer.GetOutputPort("measured_velocity"),
+    }
+    loggers = {name: LogVectorOutput(port, builder, scenario.log_period) for name, port in logged.items()}
+    for name, logger in loggers.items():
+        logger.set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name(f"{scenario.name}:{controller}")
+
+    def extra(root_context):
+        f = loggers["interaction_force"].FindLog(root_context)
+        f_hat = loggers["force_estimate"].FindLog(root_context)
+        core = parts.systems.get("controller")
+        steps = core.step_times() if hasattr(core, "step_times") else []
+        return hardware_summary(f.sample_times(), f.data().T, f_hat.data().T, steps, period)
+
+    parts.systems.update(observer=observer, encoder=encoder, tachometer=tachometer, extra=extra)
+    return diagram, DiagramHandles(plant, parts, loggers, q0)

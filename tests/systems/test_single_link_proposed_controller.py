@@ -1,0 +1,125 @@
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from safeadmit_drake.design import design_proposed
+from safeadmit_drake.laws.zero_order_hold import zero_order_hold
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
+
+T = 1e-3
+LINK = (0.0023, 0.0844, 0.129, 0.1525)
+ADMITTANCE = ([1.0], [8.0], [5.0])
+
+
+@pytest.fixture(scope="module")
+def design():
+    return design_proposed(load_scenario("hardware-single-link"))
+
+
+def _controller(design, law="hysteresis"):
+    return SingleLinkProposedController(design, ADMITTANCE, [0.0], LINK, T, [10.0], switching_law=law)
+
+
+def _run(controller, steps, theta=0.0, omega=0.0, force=0.0, reference=None, mode=None):
+    """Fix the inputs, set the initial state, run the ``steps`` samples at 0, T, …"""
+    context = controller.CreateDefaultContext()
+    controller.GetInputPort("measured_angle").FixValue(context, [theta])
+    controller.GetInputPort("measured_velocity").FixValue(context, [omega])
+    controller.GetInputPort("force_estimate").FixValue(context, [force])
+    if reference is not None:
+        context.SetDiscreteState(0, reference)
+    if mode is not None:
+        context.SetDiscreteState(1, [mode])
+    simulator = Simulator(controller, context)
+    simulator.AdvanceTo((steps - 0.5) * T)
+    return context
+
+
+def _out(controller, context, name):
+    return controller.GetOutputPort(name).Eval(context).copy()
+
+
+def test_voltage_is_the_computed_torque_of_the_admittance_command(design):
+    controller = _controller(design)
+    theta, omega, force = 0.02, -0.1, 1.0
+    context = _run(controller, 1, theta=theta, omega=omega, force=force)
+    # K_1(0) = K_1* = 0, so u_c = f̂ and u = -(8 ω + 5 θ - f̂) (eq.erroradmittance).
+    u = -(8.0 * omega + 5.0 * theta - force)
+    J, B, A_m, length = LINK
+    expected = (J * u + B * omega - length * force) / A_m
+    assert _out(controller, context, "voltage")[0] == pytest.approx(expected, rel=1e-12)
+
+
+def test_at_rest_without_force_nothing_moves(design):
+    controller = _controller(design)
+    context = _run(controller, 50)
+    np.testing.assert_array_equal(_out(controller, context, "voltage"), [0.0])
+    np.testing.assert_array_equal(_out(controller, context, "reference_state"), [0.0, 0.0])
+    assert _out(controller, context, "mode")[0] == 1.0
+    assert controller.switch_events(context) == []
+
+
+def test_reference_follows_the_compliant_mode_exactly(design):
+    controller = _controller(design, law="off")
+    steps = 400
+    context = _run(controller, steps, force=1.0)
+    _, B_d = zero_order_hold(design.A_1, design.B_a, steps * T)
+    # From rest, E_r(t) = ∫₀ᵗ e^{A_1 s} ds B_a f for a held force.
+    np.testing.assert_allclose(_out(controller, context, "reference_state"), B_d[:, 0] * 1.0, atol=1e-12)
+
+
+def test_stiff_mode_engages_at_the_first_sample_beyond_the_boundary(design):
+    controller = _controller(design)
+    # Reference racing toward η̄ = 0.25 - D̄ = 0.24: Φ > 0 immediately.
+    context = _run(controller, 1, force=1.5, reference=[0.23, 0.5])
+    assert _out(controller, context, "mode")[0] == 2.0
+    (event,) = controller.switch_events(context)
+    assert (event.time, event.axis, event.from_mode, event.to_mode) == (0.0, 0, 1, 2)
+    assert event.phi > 0.0 and event.guard == event.phi
+    assert _out(controller, context, "invariance_value")[0] == pytest.approx(event.phi)
+
+
+def test_stiff_mode_keeps_the_reference_in_the_shrunken_set_then_releases_it(design):
+    controller = _controller(design)
+    eta = 0.25 - design.envelope
+    start = [0.2, 0.3]
+    context = _run(controller, 1, force=1.5, reference=start)
+    positions = []
+    simulator = Simulator(controller, context)
+    for k in range(1, 1500):
+        simulator.AdvanceTo((k + 0.5) * T)
+        positions.append(_out(controller, context, "reference_state")[0])
+    assert max(positions) <= eta + 1e-4
+    events = controller.switch_events(context)
+    assert [(e.from_mode, e.to_mode) for e in events[:2]] == [(1, 2), (2, 1)]
+    assert events[1].phi <= -1e-3
+
+
+def test_off_law_never_switches(design):
+    controller = _controller(design, law="off")
+    context = _run(controller, 300, force=2.0, reference=[0.23, 0.5])
+    assert controller.switch_events(context) == []
+    assert _out(controller, context, "mode")[0] == 1.0
+
+
+def test_only_the_active_modes_gain_estimate_adapts(design):
+    controller = _controller(design)
+    context = _run(controller, 20, theta=0.05, omega=0.2)
+    estimates = _out(controller, context, "gain_estimates").reshape(design.initial_estimates.shape)
+    assert not np.allclose(estimates[0], design.initial_estimates[0])
+    np.testing.assert_array_equal(estimates[1], design.initial_estimates[1])
+    np.testing.assert_array_equal(_out(controller, context, "gain"), estimates[0].ravel())
+
+
+def test_every_update_is_timed(design):
+    controller = _controller(design)
+    _run(controller, 25, force=0.5)
+    steps = controller.step_times()
+    assert steps.shape == (25,)
+    assert np.all(steps > 0) and np.all(steps < 1.0)
+
+
+def test_rejects_an_unknown_switching_law(design):
+    with pytest.raises(ValueError):
+        _controller(design, law="sometimes")

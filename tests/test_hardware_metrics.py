@@ -1,0 +1,45 @@
+import numpy as np
+import pytest
+
+from safeadmit_drake.hardware_metrics import force_estimate_lag, hardware_summary
+
+T = 1e-3
+
+
+def _push(t):
+    return np.clip(t - 1.0, 0.0, 1.0) * 1.5
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.01, 0.037])
+def test_lag_of_a_delayed_copy(delay):
+    t = np.arange(0.0, 3.0, T)
+    assert force_estimate_lag(t, _push(t), _push(t - delay)) == pytest.approx(delay, abs=T / 2)
+
+
+def test_lag_is_undefined_for_a_constant_force():
+    t = np.arange(0.0, 1.0, T)
+    assert force_estimate_lag(t, np.zeros_like(t), np.sin(t)) is None
+
+
+def test_summary_figures():
+    t = np.arange(0.0, 3.0, T)
+    force = _push(t)[:, None]
+    estimate = force + 0.1 * np.sign(np.sin(100 * t))[:, None]
+    steps = np.concatenate([np.full(99, 1e-4), [5e-3]])
+    summary = hardware_summary(t, force, estimate, steps, T)
+    assert summary["force_estimate_rms_error"] == pytest.approx(0.1, rel=1e-2)
+    assert summary["force_estimate_max_error"] == pytest.approx(0.1)
+    assert summary["controller_updates"] == 100
+    assert 1e-4 < summary["controller_step_time_p99_s"] < 5e-3
+    assert summary["controller_step_time_median_s"] == pytest.approx(1e-4)
+    assert summary["controller_step_time_max_s"] == pytest.approx(5e-3)
+    assert summary["controller_step_budget_fraction_p99"] == pytest.approx(
+        summary["controller_step_time_p99_s"] / T
+    )
+
+
+def test_summary_without_updates_has_no_step_times():
+    t = np.arange(0.0, 1.0, T)
+    summary = hardware_summary(t, np.zeros_like(t), np.zeros_like(t), [], T)
+    assert summary["controller_updates"] == 0
+    assert "controller_step_time_p99_s" not in summary
