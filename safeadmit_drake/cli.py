@@ -1,4 +1,4 @@
-"""The ``safeadmit`` command line: list scenarios, run one.
+"""The ``safeadmit`` command line: list scenarios, run one, sweep one.
 
 Bad input exits with status 2 and one message naming the field.
 """
@@ -22,9 +22,49 @@ def _parser():
     run.add_argument("--duration", type=float, default=None, help="simulated seconds")
     run.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
     run.add_argument(
-        "--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
         help="override one field, e.g. proposed.switching_law=off (repeatable)",
     )
+    run.add_argument(
+        "--meshcat", action="store_true", help="show the arm and its safe box in Meshcat (prints the URL)"
+    )
+    run.add_argument("--record", default=None, metavar="FILE.html", help="save the Meshcat animation as HTML")
+    sweep = commands.add_parser("sweep", help="run a scenario over a grid of field values")
+    sweep.add_argument("scenario", help="a name from `safeadmit list`")
+    sweep.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        required=True,
+        metavar="PATH=V1,V2,...",
+        help="values of one field, separated by commas or semicolons outside brackets, "
+        "e.g. force.amplitude=[1,0],[2,0] (repeatable; the sweep is the Cartesian product)",
+    )
+    sweep.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        help="override one field in every point (repeatable)",
+    )
+    sweep.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
+    sweep.add_argument("--duration", type=float, default=None, help="simulated seconds")
+    sweep.add_argument("--out", required=True, help="output folder (results.csv, results.parquet)")
+    sweep.add_argument(
+        "--controller",
+        dest="controllers",
+        action="append",
+        default=None,
+        metavar="NAME",
+        help="controller to run (repeatable; default the scenario's controllers)",
+    )
+    sweep.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS", help="dask.distributed scheduler")
     return parser
 
 
@@ -38,13 +78,93 @@ def _run(args):
         raise ScenarioError("duration", f"must be positive, got {scenario.duration}")
     for controller in scenario.controllers:
         build_diagram(scenario, controller)  # validates every controller before any run
+    meshcat = _start_meshcat(scenario, args)
     writer = RunWriter(args.out or f"results/{scenario.name}", scenario)
     for controller in scenario.controllers:
         print(f"running {scenario.name}: {controller} ({scenario.duration:g} s) ...", flush=True)
-        writer.add(simulate(scenario, controller))
+        writer.add(simulate(scenario, controller, meshcat=meshcat))
+        if args.record:
+            _save_recording(meshcat, args.record, controller, len(scenario.controllers))
     writer.finish()
     print(format_table(list(writer.summary["runs"].items())), end="")
     print(f"wrote {writer.out}/summary.json")
+    if args.meshcat and sys.stdin.isatty():
+        input("Meshcat replays the run in the browser; press Enter to quit. ")
+
+
+def _start_meshcat(scenario, args):
+    """A Meshcat server for ``--meshcat`` or ``--record``, or None."""
+    if not (args.meshcat or args.record):
+        return None
+    from safeadmit_drake.visualization import require_planar, start_meshcat
+
+    require_planar(scenario)
+    meshcat = start_meshcat()
+    if args.meshcat:
+        print(f"Meshcat: {meshcat.web_url()}", flush=True)
+    return meshcat
+
+
+def _save_recording(meshcat, record, controller, count):
+    """Write ``--record FILE.html``; with several controllers, ``FILE_<controller>.html`` each."""
+    import pathlib
+
+    from safeadmit_drake.visualization import save_static_html
+
+    path = pathlib.Path(record)
+    if count > 1:
+        path = path.with_name(f"{path.stem}_{controller}{path.suffix}")
+    print(f"wrote {save_static_html(meshcat, path)}")
+
+
+def _sweep(args):
+    import time
+
+    from safeadmit_drake import sweep
+
+    grid = {}
+    for item in args.grid:
+        path, values = sweep.parse_grid_option(item)
+        if path in grid:
+            raise ScenarioError(path, "given twice in --grid")
+        grid[path] = values
+    base = load_scenario(args.scenario, args.config, args.overrides, args.duration)
+    if base.duration <= 0:
+        raise ScenarioError("duration", f"must be positive, got {base.duration}")
+    controllers = args.controllers or base.controllers
+    _check_controllers(base, controllers)
+    points = sweep.grid_points(args.scenario, grid, controllers, args.overrides, args.config, args.duration)
+    sweep.validate_points(points)
+    print(f"sweep {args.scenario}: {len(points)} points into {args.out}", flush=True)
+    start = time.perf_counter()
+    try:
+        if args.scheduler:
+            with sweep.dask_executor(args.scheduler) as executor:
+                outcome = sweep.run_sweep(points, executor, args.out)
+        else:
+            with sweep.process_executor(args.workers) as executor:
+                outcome = sweep.run_sweep(points, executor, args.out)
+    except KeyboardInterrupt:
+        print(
+            f"safeadmit: interrupted; finished points are in {args.out}/{sweep.CSV_NAME}, "
+            "run the same command to resume",
+            file=sys.stderr,
+        )
+        return 130
+    print(sweep.format_outcome(outcome, time.perf_counter() - start), end="")
+    return 1 if outcome.failed else 0
+
+
+def _check_controllers(scenario, controllers):
+    """Exit before the sweep if a controller name is unknown (other design errors are per point)."""
+    from safeadmit_drake.diagrams import build_diagram
+
+    for controller in controllers:
+        try:
+            build_diagram(scenario, controller)
+        except ScenarioError as error:
+            if error.field == "controllers":
+                raise
 
 
 def main(argv=None):
@@ -54,6 +174,8 @@ def main(argv=None):
             for name in scenario_names():
                 print(f"{name}: {load_scenario(name).description}")
             return 0
+        if args.command == "sweep":
+            return _sweep(args)
         _run(args)
         return 0
     except ScenarioError as error:
@@ -63,5 +185,3 @@ def main(argv=None):
 
 if __name__ == "__main__":
     sys.exit(main())
-
-

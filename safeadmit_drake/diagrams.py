@@ -13,7 +13,7 @@ to the shared ports and returns the ports it wants logged.
 import dataclasses
 
 import numpy as np
-from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
 
@@ -33,6 +33,7 @@ from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceMo
 from safeadmit_drake.systems.task_space_admittance_controller import (
     TaskSpaceAdmittanceController,
 )
+from safeadmit_drake.visualization import add_meshcat_visualization
 
 
 @dataclasses.dataclass
@@ -65,6 +66,7 @@ class DiagramHandles:
     controller: ControllerParts
     loggers: dict
     initial_positions: np.ndarray
+    view: object = None
 
 
 def add_proposed_controller(builder, scenario, env):
@@ -155,8 +157,12 @@ def add_disturbance(builder, dist, size):
     )
 
 
-def build_diagram(scenario, controller="proposed"):
+def build_diagram(scenario, controller="proposed", meshcat=None):
     """Build the closed loop of ``scenario`` with the named controller.
+
+    With a ``meshcat``, the plant gets a SceneGraph and the diagram a
+    :class:`~safeadmit_drake.visualization.MeshcatView` of the arm and its
+    safe box (``handles.view``).
 
     Returns
     -------
@@ -173,7 +179,10 @@ def build_diagram(scenario, controller="proposed"):
             f"unknown controller {controller!r}; known: {sorted(CONTROLLER_BUILDERS)}",
         )
     builder = DiagramBuilder()
-    plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    if meshcat is None:
+        plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
+    else:
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     add_two_link_arm(plant)
     plant.Finalize()
     q0 = two_link_inverse_kinematics(scenario.desired_position, scenario.elbow)
@@ -196,6 +205,9 @@ def build_diagram(scenario, controller="proposed"):
         interaction_force=force.get_output_port(),
     )
     parts = CONTROLLER_BUILDERS[controller](builder, scenario, env)
+    view = None
+    if meshcat is not None:
+        view = add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts)
     logged = {
         "interaction_force": force.get_output_port(),
         "disturbance": disturbance.get_output_port(),
@@ -206,4 +218,4 @@ def build_diagram(scenario, controller="proposed"):
         logger.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}")
-    return diagram, DiagramHandles(plant, parts, loggers, q0)
+    return diagram, DiagramHandles(plant, parts, loggers, q0, view)

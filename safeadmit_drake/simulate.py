@@ -37,22 +37,28 @@ class SimulationResult:
         np.savez_compressed(path, time=self.time, **self.signals)
 
 
-def simulate(scenario, controller="proposed"):
+def simulate(scenario, controller="proposed", meshcat=None):
     """Simulate ``scenario`` with the named controller for ``scenario.duration`` s.
 
     The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``),
     and the context accuracy that governs witness isolation is set to the
-    same value.
+    same value. With a ``meshcat``, the arm and its safe box are drawn in
+    it while the run goes, and the run is published to it as an animation
+    (:func:`safeadmit_drake.visualization.save_static_html` saves it).
     """
-    diagram, handles = build_diagram(scenario, controller)
+    diagram, handles = build_diagram(scenario, controller, meshcat=meshcat)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
     context.SetAccuracy(scenario.simulator.accuracy)
+    if handles.view is not None:
+        handles.view.start_recording()
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(scenario.duration)
     wall = time.perf_counter() - start
+    if handles.view is not None:
+        handles.view.publish_recording()
 
     signals = {}
     times = None

@@ -1,0 +1,470 @@
+"""Parameter sweeps: many runs of one scenario on local processes or a dask cluster.
+
+A :class:`SweepPoint` is a picklable description of one run (scenario
+name, the text of a ``--config`` file, ``path=value`` overrides and the
+controller). A worker rebuilds the scenario and the Drake diagram from it,
+so no pydrake object ever crosses a process boundary, and returns one flat
+row (:func:`run_point`): the grid parameters, the controller, the scalar
+metrics of :data:`METRIC_COLUMNS` plus ``max_position_1 … max_position_m``,
+and ``error``, which is empty for a finished run and holds the message of
+any exception otherwise (the sweep goes on).
+
+:func:`run_sweep` submits the points to any ``concurrent.futures.Executor``
+(:func:`process_executor` or :func:`dask_executor`) and appends each row to
+``DIR/results.csv`` as soon as it arrives (:mod:`safeadmit_drake.sweep_table`).
+A point's identity is its ``key``, a hash of everything that defines the
+run. Re-running the same sweep into the same folder skips the points whose
+row has no error, so an interrupted sweep resumes without losing finished
+work; failed points are run again and their newer row replaces the older
+one. At the end the CSV is compacted to one row per key and, when pandas
+and pyarrow are installed, ``DIR/results.parquet`` is written from it;
+:func:`load_results` reads the table back as a DataFrame.
+"""
+
+import concurrent.futures
+import contextlib
+import dataclasses
+import hashlib
+import itertools
+import json
+import multiprocessing
+import os
+import pathlib
+import tempfile
+
+import yaml
+
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.sweep_table import CSV_NAME, ResultsFile, load_results, write_parquet
+
+__all__ = [
+    "CSV_NAME",
+    "METRIC_COLUMNS",
+    "SweepOutcome",
+    "SweepPoint",
+    "dask_executor",
+    "format_outcome",
+    "grid_points",
+    "load_results",
+    "parse_grid_option",
+    "process_executor",
+    "run_point",
+    "run_sweep",
+    "validate_points",
+]
+
+METRIC_COLUMNS = (
+    "max_constraint_value",
+    "max_reference_constraint_value",
+    "mode_switches",
+    "ise",
+    "iae",
+    "itse",
+    "itae",
+    "rms_control",
+    "control_total_variation",
+    "wall_time_s",
+    "realtime_factor",
+)
+"""Scalar figures of ``summary.json`` (see :mod:`safeadmit_drake.metrics`) kept per point."""
+
+TIMING_COLUMNS = ("wall_time_s", "realtime_factor")
+"""The metric columns that depend on the machine rather than on the run."""
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepPoint:
+    """One run of a sweep, as plain data.
+
+    Parameters
+    ----------
+    scenario : str
+        A name from ``safeadmit list``.
+    controller : str
+    overrides : tuple of str
+        ``path=value`` strings applied first (the sweep's ``--set``).
+    parameters : tuple of (str, str)
+        The grid's ``(path, value)`` pairs of this point, applied after
+        ``overrides``; values are YAML text as for ``--set``.
+    config_text : str or None
+        The text of a YAML file overlaid on the named scenario (read by the
+        caller, so a remote worker needs no file).
+    duration : float or None
+        Simulated seconds, overriding the scenario's.
+    """
+
+    scenario: str
+    controller: str = "proposed"
+    overrides: tuple = ()
+    parameters: tuple = ()
+    config_text: str = None
+    duration: float = None
+
+    @property
+    def all_overrides(self):
+        """``overrides`` then the grid parameters, as ``path=value`` strings."""
+        return (*self.overrides, *(f"{path}={value}" for path, value in self.parameters))
+
+    @property
+    def key(self):
+        """A stable 16-hex-digit hash of everything that defines the run."""
+        identity = {
+            "scenario": self.scenario,
+            "config": self.config_text,
+            "overrides": list(self.all_overrides),
+            "duration": self.duration,
+            "controller": self.controller,
+        }
+        text = json.dumps(identity, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    def load(self):
+        """The :class:`~safeadmit_drake.scenarios.Scenario` of this point.
+
+        Raises
+        ------
+        ScenarioError
+            Naming the bad field of the overrides or the config text.
+        """
+        if self.config_text is None:
+            return load_scenario(self.scenario, None, self.all_overrides, self.duration)
+        with tempfile.TemporaryDirectory() as folder:
+            path = pathlib.Path(folder) / "config.yaml"
+            path.write_text(self.config_text)
+            return load_scenario(self.scenario, path, self.all_overrides, self.duration)
+
+    def identity_row(self):
+        """The columns that say which run this is: key, scenario, controller, grid values."""
+        row = {"key": self.key, "scenario": self.scenario, "controller": self.controller}
+        row.update({path: parameter_value(value) for path, value in self.parameters})
+        return row
+
+
+def parameter_value(text):
+    """The table value of a grid value: a YAML scalar as such, a list or mapping as JSON text."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    if isinstance(value, (list, dict)):
+        return json.dumps(value)
+    return value
+
+
+def value_text(value):
+    """YAML text of a grid value: a string as given, anything else as JSON (numpy arrays too)."""
+    if isinstance(value, str):
+        return value
+    return json.dumps(value, default=lambda item: item.tolist())
+
+
+def split_values(text):
+    """Split ``v1,v2,…`` at commas or semicolons outside brackets, braces and quotes.
+
+    ``[1,0],[2,0]`` and ``[1,0];[2,0]`` both give ``["[1,0]", "[2,0]"]``.
+    """
+    values, current, depth, quote = [], [], 0, None
+    for char in text:
+        if quote:
+            quote = None if char == quote else quote
+        elif char in "\"'":
+            quote = char
+        elif char in "[{":
+            depth += 1
+        elif char in "]}":
+            depth -= 1
+        elif char in ",;" and depth == 0:
+            values.append("".join(current).strip())
+            current = []
+            continue
+        current.append(char)
+    values.append("".join(current).strip())
+    return values
+
+
+def parse_grid_option(item):
+    """``"path=v1,v2,…"`` -> ``(path, ["v1", "v2", …])``.
+
+    Raises
+    ------
+    ScenarioError
+        When there is no ``=``, no path or an empty value.
+    """
+    path, sep, text = item.partition("=")
+    path = path.strip()
+    if not sep or not path:
+        raise ScenarioError(item, "expected --grid path.to.field=v1,v2,...")
+    values = split_values(text)
+    if any(not value for value in values):
+        raise ScenarioError(path, f"empty value in the grid {text!r}")
+    return path, values
+
+
+def grid_points(scenario, grid, controllers=("proposed",), overrides=(), config_file=None, duration=None):
+    """The Cartesian product of ``grid`` values, for each controller.
+
+    Parameters
+    ----------
+    scenario : str
+    grid : mapping of str to sequence
+        Field path -> its values (YAML text, or numbers, lists, arrays).
+        The first path varies slowest; controllers vary fastest.
+    controllers : sequence of str
+    overrides : sequence of str
+        ``path=value`` strings applied to every point before its grid values.
+    config_file : path-like, optional
+        A YAML file overlaid on the named scenario; its text goes into each point.
+    duration : float, optional
+
+    Returns
+    -------
+    list of SweepPoint
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``--config`` when the file cannot be read.
+    """
+    config_text = None
+    if config_file is not None:
+        try:
+            config_text = pathlib.Path(config_file).read_text()
+        except OSError as error:
+            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
+    paths = list(grid)
+    columns = [[value_text(value) for value in grid[path]] for path in paths]
+    return [
+        SweepPoint(
+            scenario=scenario,
+            controller=controller,
+            overrides=tuple(overrides),
+            parameters=tuple(zip(paths, combination, strict=True)),
+            config_text=config_text,
+            duration=duration,
+        )
+        for combination in itertools.product(*columns)
+        for controller in controllers
+    ]
+
+
+def validate_points(points):
+    """Load every point's scenario, so that the first bad field raises before any run.
+
+    Raises
+    ------
+    ScenarioError
+    """
+    for point in points:
+        point.load()
+
+
+def _task_axes(points):
+    """The most task axes of any point that loads (the count of ``max_position_i`` columns)."""
+    axes = 0
+    for point in points:
+        try:
+            axes = max(axes, len(point.load().desired_position))
+        except ScenarioError:
+            continue
+    return axes
+
+
+def run_point(point):
+    """Simulate one point and return its row; never raises on a failed run.
+
+    Returns
+    -------
+    dict
+        :meth:`SweepPoint.identity_row`, the :data:`METRIC_COLUMNS`,
+        ``max_position_i`` for each task axis ``i = 1 … m``, and ``error``
+        (``""``, or the exception's message, prefixed by its type unless it
+        is a :class:`ScenarioError`).
+    """
+    from safeadmit_drake.metrics import summarize
+    from safeadmit_drake.simulate import simulate
+
+    row = point.identity_row()
+    try:
+        scenario = point.load()
+        summary = summarize(simulate(scenario, point.controller), scenario)
+    except ScenarioError as error:
+        return {**row, "error": str(error)}
+    except Exception as error:  # noqa: BLE001 - a sweep records any failure and goes on
+        return {**row, "error": f"{type(error).__name__}: {error}"}
+    row.update({name: summary.get(name) for name in METRIC_COLUMNS})
+    for i, value in enumerate(summary["max_position"], start=1):
+        row[f"max_position_{i}"] = value
+    row["error"] = ""
+    return row
+
+
+def _parameter_paths(points):
+    return list(dict.fromkeys(path for point in points for path, _ in point.parameters))
+
+
+def columns_for(points, axes):
+    """The CSV header of a sweep of ``points`` with ``axes`` task axes."""
+    parameters = _parameter_paths(points)
+    positions = [f"max_position_{i}" for i in range(1, axes + 1)]
+    return ["key", "scenario", "controller", *parameters, *METRIC_COLUMNS, *positions, "error"]
+
+
+@dataclasses.dataclass
+class SweepOutcome:
+    """What :func:`run_sweep` did.
+
+    Attributes
+    ----------
+    rows : list of dict
+        One row per requested point, in the order of the points: the row
+        computed now, or the one found in ``results.csv`` (its cells are
+        then strings, as read from the CSV).
+    computed : list of str
+        Keys of the points simulated by this call.
+    skipped : list of str
+        Keys of the points already finished in ``results.csv``.
+    failed : list of str
+        Keys of the points whose row has an error.
+    parameters : list of str
+        The grid's field paths.
+    csv_path : pathlib.Path
+    parquet_path : pathlib.Path or None
+        None when pandas or pyarrow is missing.
+    """
+
+    rows: list
+    computed: list
+    skipped: list
+    failed: list
+    parameters: list
+    csv_path: pathlib.Path
+    parquet_path: pathlib.Path = None
+
+
+def run_sweep(points, executor, out_dir, progress=None):
+    """Run the points not yet finished in ``out_dir/results.csv`` on ``executor``.
+
+    Parameters
+    ----------
+    points : sequence of SweepPoint
+    executor : concurrent.futures.Executor
+        E.g. :func:`process_executor` or :func:`dask_executor`.
+    out_dir : path-like
+        Created if needed; holds ``results.csv`` and ``results.parquet``.
+    progress : bool or None
+        Show a tqdm bar; ``None`` shows it only on a terminal.
+
+    Returns
+    -------
+    SweepOutcome
+
+    Notes
+    -----
+    If the loop is interrupted (``KeyboardInterrupt``), the points not yet
+    started are cancelled and the rows written so far stay in the CSV.
+    """
+    out = pathlib.Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    results = ResultsFile(out / CSV_NAME, columns_for(points, _task_axes(points)))
+    pending = list({point.key: point for point in points if not results.done(point.key)}.values())
+    skipped = [point.key for point in points if results.done(point.key)]
+    computed, futures = [], {}
+    try:
+        for point in pending:
+            futures[executor.submit(run_point, point)] = point
+        for future in _progress(concurrent.futures.as_completed(futures), len(futures), progress):
+            point = futures[future]
+            try:
+                row = future.result()
+            except Exception as error:  # noqa: BLE001 - e.g. a worker process died
+                row = {**point.identity_row(), "error": f"{type(error).__name__}: {error}"}
+            results.append(row)
+            computed.append(point.key)
+    finally:
+        for future in futures:
+            future.cancel()
+        results.close()
+    rows = [results.rows[point.key] for point in points]
+    return SweepOutcome(
+        rows=rows,
+        computed=computed,
+        skipped=skipped,
+        failed=[row["key"] for row in rows if row["error"]],
+        parameters=_parameter_paths(points),
+        csv_path=results.path,
+        parquet_path=write_parquet(out),
+    )
+
+
+SUMMARY_COLUMNS = ("max_constraint_value", "mode_switches", "iae")
+"""Metrics shown by :func:`format_outcome`."""
+
+SUMMARY_MAX_ROWS = 20
+"""Largest sweep whose rows :func:`format_outcome` lists."""
+
+
+def format_outcome(outcome, wall_time):
+    """A few lines for the terminal: counts, wall time, each point's main metrics, the files.
+
+    The per-point table (Markdown) is left out for sweeps of more than
+    :data:`SUMMARY_MAX_ROWS` points; failed points are always listed.
+    """
+    lines = [
+        f"{len(outcome.rows)} points: {len(outcome.computed)} computed, "
+        f"{len(outcome.skipped)} already done, {len(outcome.failed)} failed ({wall_time:.1f} s)"
+    ]
+    if len(outcome.rows) <= SUMMARY_MAX_ROWS:
+        header = [*outcome.parameters, "controller", *SUMMARY_COLUMNS]
+        lines.append("| " + " | ".join(header) + " |")
+        lines.append("|---" * len(header) + "|")
+        for row in outcome.rows:
+            lines.append("| " + " | ".join(_cell(row.get(name)) for name in header) + " |")
+    for row in outcome.rows:
+        if row["error"]:
+            values = ", ".join(f"{path}={row.get(path)}" for path in outcome.parameters)
+            lines.append(f"failed {row['controller']} {values}: {row['error']}")
+    files = [str(outcome.csv_path)] + ([str(outcome.parquet_path)] if outcome.parquet_path else [])
+    lines.append("wrote " + " and ".join(files))
+    return "\n".join(lines) + "\n"
+
+
+def _cell(value):
+    if value is None or value == "":
+        return "–"
+    if isinstance(value, str):
+        try:
+            value = float(value)
+        except ValueError:
+            return value
+    if isinstance(value, float) and value.is_integer() and abs(value) < 1e6:
+        return str(int(value))
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _progress(iterable, total, progress):
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return iterable
+    disable = None if progress is None else not progress
+    return tqdm(iterable, total=total, disable=disable, unit="point", mininterval=1.0)
+
+
+def process_executor(workers=None):
+    """A ``ProcessPoolExecutor`` of ``workers`` forked processes (default ``os.cpu_count()``)."""
+    return concurrent.futures.ProcessPoolExecutor(
+        max_workers=workers or os.cpu_count(), mp_context=multiprocessing.get_context("fork")
+    )
+
+
+@contextlib.contextmanager
+def dask_executor(address):
+    """Yield the ``concurrent.futures`` executor of a dask.distributed client at ``address``.
+
+    The workers need ``safeadmit_drake`` installed. Needs the ``dask[distributed]`` extra.
+    """
+    from dask.distributed import Client
+
+    with Client(address) as client:
+        yield client.get_executor()
