@@ -135,3 +135,15 @@ def test_unknown_controller_is_rejected():
     with pytest.raises(ScenarioError) as error:
         build_diagram(load_scenario("hardware-single-link"), "telepathy")
     assert error.value.field == "controllers"
+
+
+@pytest.mark.parametrize("controller", ["invariance", "ablf", "ppc"])
+def test_baselines_run_on_the_link(controller):
+    result = simulate(_push_scenario(), controller)
+    n = result.time.size
+    assert result.signals["task_state"].shape == (n, 2)
+    assert result.signals["task_command"].shape == (n, 1)
+    # The paper's hardware tolerance: within 0.05 rad of the bound.
+    assert np.max(np.abs(result.signals["task_state"][:, 0])) < BOUND + 0.05
+    assert result.switch_events == []
+    assert result.extra["controller_updates"] == 3000
