@@ -1,0 +1,92 @@
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from safeadmit_drake.arm import make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.systems.ablf_controller import AblfController
+from safeadmit_drake.systems.invariance_controller import InvarianceController
+from safeadmit_drake.systems.ppc_controller import PpcController
+
+XI_D = np.array([0.1, 0.2])
+MASS, DAMPING, STIFFNESS = np.ones(2), np.full(2, 15.0), np.full(2, 10.0)
+BOUND = BoxBound.from_lists([0.25, 0.35], [0.01, 0.0], [-0.75, 0.0], [0.0, 0.0])
+COMMON = (MASS, DAMPING, STIFFNESS, XI_D, BOUND)
+
+BUILDERS = {
+    "invariance": lambda: InvarianceController(make_two_link_plant(), *COMMON, gamma=-2.0, pull_back=100.0),
+    "ablf": lambda: AblfController(
+        make_two_link_plant(), *COMMON, kappa1=5.0, kappa2=20.0, beta=1e-3, margin=0.01, band=0.05
+    ),
+    "ppc": lambda: PpcController(
+        make_two_link_plant(), *COMMON, rho_initial=0.05, rho_final=0.01, decay_rate=1.0, k1=2.0, k2=20.0
+    ),
+}
+
+
+def _fixed(name, xi=(0.14, 0.21), xi_dot=(0.1, -0.05), f=(1.5, -0.3), E_m=(0.03, 0.01, 0.12, -0.04)):
+    controller = BUILDERS[name]()
+    context = controller.CreateDefaultContext()
+    plant = make_two_link_plant()
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositions(plant_context, two_link_inverse_kinematics(xi))
+    J = _jacobian(plant, plant_context)
+    x = np.r_[plant.GetPositions(plant_context), np.linalg.solve(J, xi_dot)]
+    controller.GetInputPort("plant_state").FixValue(context, x)
+    controller.GetInputPort("interaction_force").FixValue(context, np.asarray(f))
+    context.SetContinuousState(np.asarray(E_m))
+    context.SetTime(0.4)
+    return controller, context, x
+
+
+def _jacobian(plant, context):
+    frame = plant.GetFrameByName("end_effector")
+    world = plant.world_frame()
+    return plant.CalcJacobianTranslationalVelocity(
+        context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
+    )[:2]
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_actuation_makes_the_task_acceleration_equal_the_command(name):
+    f = np.array([1.5, -0.3])
+    controller, context, x = _fixed(name, f=f)
+    tau = controller.GetOutputPort("actuation").Eval(context)
+    u = controller.GetOutputPort("task_command").Eval(context)
+    plant = make_two_link_plant()
+    plant_context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(plant_context, x)
+    J = _jacobian(plant, plant_context)
+    plant.get_actuation_input_port().FixValue(plant_context, tau)
+    plant.get_applied_generalized_force_input_port().FixValue(plant_context, J.T @ f)
+    v_dot = plant.EvalTimeDerivatives(plant_context).CopyToVector()[2:]
+    frame, world = plant.GetFrameByName("end_effector"), plant.world_frame()
+    bias = plant.CalcBiasTranslationalAcceleration(
+        plant_context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
+    )[:2, 0]
+    np.testing.assert_allclose(J @ v_dot + bias, u, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_task_state_and_admittance_reference(name):
+    E_m = np.array([0.03, 0.01, 0.12, -0.04])
+    f = np.array([1.5, -0.3])
+    controller, context, _ = _fixed(name, xi=(0.14, 0.21), xi_dot=(0.1, -0.05), f=f, E_m=E_m)
+    np.testing.assert_allclose(
+        controller.GetOutputPort("task_state").Eval(context), [0.04, 0.01, 0.1, -0.05], atol=1e-12
+    )
+    np.testing.assert_allclose(controller.GetOutputPort("admittance_state").Eval(context), E_m)
+    derivative = controller.EvalTimeDerivatives(context).CopyToVector()
+    np.testing.assert_allclose(
+        derivative, np.r_[E_m[2:], (f - DAMPING * E_m[2:] - STIFFNESS * E_m[:2]) / MASS]
+    )
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_task_state_depends_on_the_plant_state_only(name):
+    controller = BUILDERS[name]()
+    task_state = controller.GetOutputPort("task_state").get_index()
+    force = controller.GetInputPort("interaction_force").get_index()
+    plant_state = controller.GetInputPort("plant_state").get_index()
+    assert controller.HasDirectFeedthrough(plant_state, task_state)
+    assert not controller.HasDirectFeedthrough(force, task_state)

@@ -1,0 +1,65 @@
+import numpy as np
+import pytest
+
+from safeadmit_drake.baseline_design import design_ablf, design_invariance, design_ppc
+from safeadmit_drake.diagrams import build_diagram
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.scenarios import load_scenario
+
+BASELINES = ("invariance", "ablf", "ppc")
+
+
+@pytest.mark.parametrize(
+    "name, offset",
+    [("paper-comparison", [0.35, 0.35]), ("paper-comparison-tight", [0.25, 0.35])],
+)
+def test_comparison_scenarios(name, offset):
+    scenario = load_scenario(name)
+    assert scenario.controllers == ["proposed", "invariance", "ablf", "ppc"]
+    assert scenario.bound.offset == offset
+    assert scenario.bound.amplitude == [0.0, 0.0]
+    tracking = load_scenario("paper-tracking")
+    assert scenario.duration == tracking.duration
+    assert scenario.force == tracking.force
+    assert scenario.disturbance == tracking.disturbance
+
+
+@pytest.mark.parametrize("controller", BASELINES)
+def test_builders_log_the_common_ports(controller):
+    _, handles = build_diagram(load_scenario("paper-comparison"), controller)
+    assert {"task_state", "actuation", "reference_state"} <= set(handles.loggers)
+
+
+@pytest.mark.parametrize(
+    "override, field",
+    [
+        ("invariance.gamma=0.5", "invariance.gamma"),
+        ("invariance.pull_back=-1", "invariance.pull_back"),
+        ("invariance.sample_period=-0.001", "invariance.sample_period"),
+        ("invariance.blend_band=0", "invariance.blend_band"),
+        ("invariance.margin=0.2", "invariance.margin"),
+        ("ablf.kappa2=0", "ablf.kappa2"),
+        ("ablf.clip=1.0", "ablf.clip"),
+        ("ablf.band=0.2", "ablf.band"),
+        ("ablf.margin=-0.01", "ablf.margin"),
+        ("ppc.rho_initial=0.005", "ppc.rho_initial"),
+        ("ppc.rho_final=0", "ppc.rho_final"),
+        ("ppc.reference=filtered", "ppc.reference"),
+        ("ppc.band=0.15", "ppc.band"),
+        ("ppc.k1=-2", "ppc.k1"),
+    ],
+)
+def test_invalid_baseline_settings_name_the_field(override, field):
+    scenario = load_scenario("paper-comparison-tight", overrides=[override])
+    controller = field.split(".")[0]
+    with pytest.raises(ScenarioError) as error:
+        build_diagram(scenario, controller)
+    assert error.value.field == field
+
+
+def test_design_envelopes_are_the_reference_guarantees():
+    scenario = load_scenario("paper-comparison")
+    assert design_invariance(scenario).envelope == 0.0
+    assert design_ablf(scenario).envelope == scenario.ablf.margin
+    assert design_ppc(scenario).envelope == pytest.approx(scenario.ppc.rho_final + scenario.ppc.margin)
+    np.testing.assert_allclose(design_ablf(scenario).bound.offset, [0.35, 0.35])
