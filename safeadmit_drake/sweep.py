@@ -24,6 +24,7 @@ and pyarrow are installed, ``DIR/results.parquet`` is written from it;
 import concurrent.futures
 import contextlib
 import dataclasses
+import functools
 import hashlib
 import itertools
 import json
@@ -35,7 +36,7 @@ import tempfile
 import yaml
 
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.scenarios import dump_scenario, load_scenario
 from safeadmit_drake.sweep_table import CSV_NAME, ResultsFile, load_results, write_parquet
 
 __all__ = [
@@ -106,17 +107,21 @@ class SweepPoint:
         """``overrides`` then the grid parameters, as ``path=value`` strings."""
         return (*self.overrides, *(f"{path}={value}" for path, value in self.parameters))
 
-    @property
+    @functools.cached_property
     def key(self):
-        """A stable 16-hex-digit hash of everything that defines the run."""
-        identity = {
-            "scenario": self.scenario,
-            "config": self.config_text,
-            "overrides": list(self.all_overrides),
-            "duration": self.duration,
-            "controller": self.controller,
-        }
-        text = json.dumps(identity, sort_keys=True)
+        """A stable 16-hex-digit hash of the run: the resolved scenario and the controller.
+
+        Overrides that resolve to the same scenario (``[1,0]`` and
+        ``[1.0, 0.0]``, a ``--set`` or a ``--config`` entry) give the same
+        key; a point whose overrides do not load is keyed by its raw text.
+        """
+        try:
+            identity = dump_scenario(self.load())
+        except ScenarioError:
+            raw = {"scenario": self.scenario, "config": self.config_text}
+            raw.update({"overrides": list(self.all_overrides), "duration": self.duration})
+            identity = json.dumps(raw, sort_keys=True)
+        text = f"{identity}\ncontroller: {self.controller}\n"
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def load(self):

@@ -128,7 +128,6 @@ def load_results(out_dir, prefer_parquet=True):
         and (not csv_path.exists() or parquet_path.stat().st_mtime >= csv_path.stat().st_mtime)
     ):
         return pd.read_parquet(parquet_path)
-    frame = pd.read_csv(csv_path, keep_default_na=False, na_values=[""])
-    frame = frame.drop_duplicates("key", keep="last").reset_index(drop=True)
-    frame["error"] = frame["error"].fillna("").astype(str)
-    return frame
+    frame = pd.read_csv(csv_path, keep_default_na=False, na_values=[""], dtype={"error": str})
+    frame["error"] = frame["error"].fillna("")
+    return frame.drop_duplicates("key", keep="last").reset_index(drop=True)
