@@ -15,7 +15,13 @@ class ResidualObserver(LeafSystem):
     sample to the current time and inputs, so at ``t_k`` it is already
     ``r_k`` before the commit: a controller sampled at the same instants
     reads the estimate of the same sample, without a one-period delay. The
-    residual starts at zero from the velocity measured at the initial time.
+    commit is an unrestricted update: Drake applies those before the
+    discrete updates of the same instant, and evaluates simultaneous ones
+    on the same context, so the commit sees the voltage of the elapsed
+    interval whether the controller updates by an unrestricted or a
+    discrete event (a discrete commit would see the voltage an
+    unrestricted controller has just replaced). The residual starts at
+    zero from the velocity measured at the initial time.
 
     Input ports: ``measured_velocity`` ω (n); ``voltage`` V (n), the
     voltage applied (held) since the last sample.
@@ -50,7 +56,7 @@ class ResidualObserver(LeafSystem):
         self._voltage = self.DeclareVectorInputPort("voltage", size)
         self._state = self.DeclareDiscreteState(BasicVector(np.zeros(2 * size + 1)))
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._commit)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._commit)
         self.DeclareVectorOutputPort("torque_estimate", size, self._calc_torque_estimate)
         self.DeclareVectorOutputPort("force_estimate", size, self._calc_force_estimate)
 
@@ -73,10 +79,12 @@ class ResidualObserver(LeafSystem):
         discrete_state.set_value(np.concatenate([np.zeros(self._n), omega, [context.get_time()]]))
         return EventStatus.Succeeded()
 
-    def _commit(self, context, discrete_state):
+    def _commit(self, context, state):
         z = self._current_z(context)
         omega = self._velocity.Eval(context)
-        discrete_state.set_value(np.concatenate([z, omega, [context.get_time()]]))
+        state.get_mutable_discrete_state(self._state).SetFromVector(
+            np.concatenate([z, omega, [context.get_time()]])
+        )
         return EventStatus.Succeeded()
 
     def _calc_torque_estimate(self, context, output):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, EventStatus, LeafSystem
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     Demultiplexer,
@@ -79,21 +79,71 @@ def test_estimate_lags_a_torque_ramp_by_one_over_the_gain(gain):
 def test_output_equals_the_sample_before_and_after_the_commit():
     observer = _observer(100.0)
     context = observer.CreateDefaultContext()
-    observer.GetInputPort("measured_velocity").FixValue(context, [0.4])
-    observer.GetInputPort("voltage").FixValue(context, [1.0])
-    observer.ExecuteInitializationEvents(context)
+    velocity, voltage = observer.GetInputPort("measured_velocity"), observer.GetInputPort("voltage")
+    velocity.FixValue(context, [0.4])
+    voltage.FixValue(context, [1.0])
     torque = observer.GetOutputPort("torque_estimate")
+    simulator = Simulator(observer, context)
+    simulator.Initialize()
     assert torque.Eval(context)[0] == 0.0
 
-    context.SetTime(T)
-    observer.GetInputPort("measured_velocity").FixValue(context, [0.9])
+    simulator.AdvanceTo(T)  # stops at T, before the sample at T is committed
+    velocity.FixValue(context, [0.9])
     expected = 100.0 * residual_update(0.0, 0.4, 0.9, TORQUE_CONSTANT * 1.0, T, INERTIA, DAMPING, 100.0)
-    before = torque.Eval(context)[0]
-    context.SetDiscreteState(observer.EvalUniquePeriodicDiscreteUpdate(context).get_vector(0).CopyToVector())
-    after = torque.Eval(context)[0]
-    assert before == pytest.approx(expected, rel=1e-12)
-    assert after == pytest.approx(expected, rel=1e-12)
+    assert torque.Eval(context)[0] == pytest.approx(expected, rel=1e-12)
     assert observer.GetOutputPort("force_estimate").Eval(context)[0] == pytest.approx(expected / LINK_LENGTH)
+    simulator.AdvanceTo(T)  # commits the sample at T
+    state = context.get_discrete_state_vector().CopyToVector()
+    np.testing.assert_allclose(state, [expected / 100.0, 0.9, T], rtol=1e-12)
+    assert torque.Eval(context)[0] == pytest.approx(expected, rel=1e-12)
+
+
+class SteppedVoltage(LeafSystem):
+    """A controller stand-in: a new voltage ``sin(k)`` held from each sample ``k``."""
+
+    def __init__(self, unrestricted):
+        super().__init__()
+        index = self.DeclareDiscreteState(1)
+        self.DeclareStateOutputPort("voltage", index)
+        if unrestricted:
+            self.DeclarePeriodicUnrestrictedUpdateEvent(T, 0.0, self._unrestricted)
+        else:
+            self.DeclarePeriodicDiscreteUpdateEvent(T, 0.0, self._discrete)
+
+    def _value(self, context):
+        return [np.sin(round(context.get_time() / T))]
+
+    def _unrestricted(self, context, state):
+        state.get_mutable_discrete_state(0).SetFromVector(self._value(context))
+        return EventStatus.Succeeded()
+
+    def _discrete(self, context, discrete_state):
+        discrete_state.set_value(self._value(context))
+        return EventStatus.Succeeded()
+
+
+@pytest.mark.parametrize("unrestricted", [True, False])
+def test_commit_uses_the_voltage_of_the_elapsed_interval(unrestricted):
+    # No external torque: whatever event kind the controller updates by, the
+    # residual stays at zero while the voltage jumps at every sample.
+    builder = DiagramBuilder()
+    plant = builder.AddSystem(make_single_link_plant())
+    volts = builder.AddSystem(SteppedVoltage(unrestricted))
+    motor = builder.AddSystem(Gain(TORQUE_CONSTANT, 1))
+    joint = builder.AddSystem(Demultiplexer(2, 1))
+    observer = builder.AddSystem(_observer(100.0))
+    builder.Connect(volts.get_output_port(), motor.get_input_port())
+    builder.Connect(motor.get_output_port(), plant.get_actuation_input_port())
+    builder.Connect(plant.get_state_output_port(), joint.get_input_port())
+    builder.Connect(joint.get_output_port(1), observer.GetInputPort("measured_velocity"))
+    builder.Connect(volts.get_output_port(), observer.GetInputPort("voltage"))
+    log = LogVectorOutput(observer.GetOutputPort("torque_estimate"), builder, T)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.get_mutable_integrator().set_target_accuracy(1e-10)
+    simulator.AdvanceTo(0.2)
+    residual = log.FindLog(simulator.get_context()).data()[0]
+    assert np.max(np.abs(residual)) < 1e-3 * TORQUE_CONSTANT
 
 
 def test_rejects_an_unstable_sampled_gain():
