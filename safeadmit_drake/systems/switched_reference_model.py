@@ -124,7 +124,6 @@ class SwitchedReferenceModel(LeafSystem):
         self._inv_mass = 1.0 / np.asarray(virtual_mass, dtype=float)
         self._bound = bound
         self._envelope = float(envelope)
-        self._law = switching_law
         self._epsilon = float(hysteresis)
         self._axis_constants = list(
             zip(self._inv_mass.tolist(), self._stiffness[1].tolist(), self._xi_d.tolist())
@@ -147,6 +146,8 @@ class SwitchedReferenceModel(LeafSystem):
         if switching_law == "off":
             return
         guard = self._hysteresis_guard if switching_law == "hysteresis" else self._literal_guard
+        self._guard = guard
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize_mode)
         for i in range(m):
             self._witnesses[(i, 1)] = self.MakeWitnessFunction(
                 f"axis{i}_enters_stiff_mode",
@@ -199,10 +200,14 @@ class SwitchedReferenceModel(LeafSystem):
     def _literal_guard(self, context, i, mode):
         return min(literal_indicator_value(*self.axis_terms(context, i)), _GUARD_CAP)
 
+    def _initialize_mode(self, context, state):
+        """Start each axis in the mode its switching law asks for at t = 0."""
+        mode = state.get_mutable_discrete_state().get_mutable_vector(0)
+        for i in range(self._m):
+            mode[i] = 2.0 if self._guard(context, i, 1) > 0 else 1.0
+
     def _switch(self, context, state, i, from_mode, to_mode):
-        guard = (self._hysteresis_guard if self._law == "hysteresis" else self._literal_guard)(
-            context, i, from_mode
-        )
+        guard = self._guard(context, i, from_mode)
         event = SwitchEvent(
             time=context.get_time(),
             axis=i,
