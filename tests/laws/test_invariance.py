@@ -60,8 +60,9 @@ def test_gamma_is_negative_everywhere_when_the_a2_condition_holds():
     xi_d, eta, k2, f = 0.1, 0.225, 40.0, 2.0
     assert a2_condition_margin(k2, eta, xi_d, f, 1.0) >= 0
     rng = np.random.default_rng(2)
-    for e_r, e_r_dot, force in zip(rng.uniform(-0.3, 0.3, 200), rng.normal(size=200),
-                                   rng.uniform(-f, f, 200), strict=True):
+    for e_r, e_r_dot, force in zip(
+        rng.uniform(-0.3, 0.3, 200), rng.normal(size=200), rng.uniform(-f, f, 200), strict=True
+    ):
         upper, lower = box_axis_terms(e_r, e_r_dot, force, k2, xi_d, eta, 0.0, 0.0)
         assert upper[2] < 0 and lower[2] < 0
         assert math.isfinite(axis_invariance_value(upper, lower))

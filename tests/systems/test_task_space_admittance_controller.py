@@ -1,6 +1,6 @@
 import numpy as np
-from pydrake.systems.analysis import Simulator
 from pydrake.multibody.plant import MultibodyPlant
+from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 

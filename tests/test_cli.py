@@ -1,0 +1,84 @@
+import json
+import subprocess
+import sys
+
+import pytest
+
+from safeadmit_drake.cli import main
+
+
+def test_list_names_the_scenarios(capsys):
+    assert main(["list"]) == 0
+    assert "paper-tracking" in capsys.readouterr().out
+
+
+def test_run_writes_summary_series_and_figures(tmp_path, capsys):
+    out = tmp_path / "run"
+    code = main(
+        ["run", "paper-tracking", "--out", str(out), "--duration", "13", "--set", "disturbance.enabled=false"]
+    )
+    assert code == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scenario"] == "paper-tracking"
+    run = summary["runs"]["proposed"]
+    for key in (
+        "max_constraint_value",
+        "max_reference_constraint_value",
+        "max_position",
+        "mode_switches",
+        "switch_events",
+        "ise",
+        "iae",
+        "itse",
+        "itae",
+        "rms_control",
+        "control_total_variation",
+        "sim_time_s",
+        "wall_time_s",
+        "realtime_factor",
+    ):
+        assert key in run
+    assert run["sim_time_s"] == 13 and run["mode_switches"] == len(run["switch_events"]) > 0
+    for name in (
+        "proposed.npz",
+        "proposed_tracking.png",
+        "proposed_admittance.png",
+        "comparison.md",
+        "comparison.csv",
+        "scenario.yaml",
+    ):
+        assert (out / name).stat().st_size > 0
+    assert "| proposed |" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "argv, field",
+    [
+        (["run", "paper-trekking"], "scenario"),
+        (["run", "paper-tracking", "--set", "force.amplitud=1"], "force.amplitud"),
+        (["run", "paper-tracking", "--set", "duration=abc"], "duration"),
+        (["run", "paper-tracking", "--set", "proposed.stiff.stiffness=[-40, 40]"], "proposed.stiff"),
+        (["run", "paper-tracking", "--set", "force.amplitude=[3, 0]"], "proposed.stiff"),
+        (["run", "paper-tracking", "--set", "desired_position=[0.3, 0.2]"], "desired_position"),
+        (["run", "paper-tracking", "--duration", "-2"], "duration"),
+    ],
+)
+def test_bad_input_exits_2_naming_the_field(argv, field, capsys, tmp_path):
+    assert main([*argv, "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"safeadmit: error: {field}:")
+    assert "Traceback" not in err and err.count("\n") == 1
+
+
+def test_malformed_yaml_config_from_the_shell(tmp_path):
+    config = tmp_path / "bad.yaml"
+    config.write_text("proposed: {hysteresis: [0.1\n")
+    done = subprocess.run(
+        [sys.executable, "-m", "safeadmit_drake.cli", "run", "paper-tracking", "--config", str(config)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert done.returncode == 2
+    assert done.stderr.startswith("safeadmit: error: --config: malformed YAML")
+    assert "Traceback" not in done.stderr

@@ -1,0 +1,71 @@
+import numpy as np
+import pytest
+
+from safeadmit_drake.design import design_proposed
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.scenarios import load_scenario
+
+
+def _design(*overrides):
+    return design_proposed(load_scenario("paper-tracking", overrides=list(overrides)))
+
+
+def test_paper_design():
+    d = _design()
+    assert d.envelope == pytest.approx(0.015)
+    np.testing.assert_allclose(d.matching_gains[1], np.hstack([-30 * np.eye(2), -35 * np.eye(2)]))
+    np.testing.assert_array_equal(d.initial_estimates, d.matching_gains)
+    np.testing.assert_array_equal(_design("proposed.gain_init=zero").initial_estimates, 0.0)
+
+
+def test_sdp_lyapunov_function_is_used_on_request():
+    P = _design("proposed.lyapunov=sdp").P
+    for A in (_design().A_1, _design().A_2):
+        assert np.max(np.linalg.eigvalsh(A.T @ P + P @ A)) <= -1 + 1e-6
+
+
+@pytest.mark.parametrize(
+    "overrides, field, message",
+    [
+        (["proposed.stiff.stiffness=[-40, 40]"], "proposed.stiff", "not Hurwitz"),
+        (["proposed.compliant.damping=[0, 15]"], "proposed.compliant", "not Hurwitz"),
+        (["proposed.stiff.stiffness=[25, 25]"], "proposed.stiff", "A_2 condition"),
+        (["force.amplitude=[3, 0]"], "proposed.stiff", "A_2 condition"),
+        (["desired_position=[0.3, 0.2]"], "desired_position", "outside the safe set"),
+        (["desired_position=[0.23, 0.2]"], "desired_position", "shrunken safe set"),
+        (["proposed.envelope=0.3"], "desired_position", "shrunken"),
+        (["proposed.switching_law=sometimes"], "proposed.switching_law", "expected one of"),
+        (["proposed.gain_init=random"], "proposed.gain_init", "expected one of"),
+        (["proposed.hysteresis=0"], "proposed.hysteresis", "positive"),
+        (["proposed.lyapunov=guess"], "proposed.lyapunov", "paper or sdp"),
+        (["proposed.adaptation_rate=[10]"], "proposed.adaptation_rate", "expected 2 values"),
+        (["proposed.compliant.damping=[3, 3]"], "proposed.compliant", "real distinct poles"),
+        (["bound.offset=[0.005, 0.35]"], "bound", "positive"),
+        (["force.profile=bumpy"], "force.profile", "expected one of"),
+        (["disturbance.hold=cubic"], "disturbance.hold", "first_order"),
+        (["duration=-1"], "duration", "positive"),
+        (["simulator.accuracy=0"], "simulator.accuracy", "positive"),
+        (["admittance.mass=[0, 1]"], "admittance.mass", "positive"),
+    ],
+)
+def test_invalid_designs_name_the_field(overrides, field, message):
+    with pytest.raises(ScenarioError, match=message) as info:
+        _design(*overrides)
+    assert info.value.field == field
+
+
+def test_no_common_lyapunov_function_is_reported():
+    # Lightly damped, very different modes: the paper's P fails and the SDP is infeasible.
+    overrides = [
+        "proposed.compliant.stiffness=[1, 1]",
+        "proposed.compliant.damping=[2.01, 2.01]",
+        "proposed.stiff.stiffness=[400, 400]",
+        "proposed.stiff.damping=[40.01, 40.01]",
+        "proposed.envelope=0.0",
+    ]
+    with pytest.raises(ScenarioError, match="not a common Lyapunov function") as info:
+        _design(*overrides)
+    assert info.value.field == "proposed.lyapunov"
+    with pytest.raises(ScenarioError, match="infeasible|not a common") as info:
+        _design(*overrides, "proposed.lyapunov=sdp")
+    assert info.value.field == "proposed.lyapunov"

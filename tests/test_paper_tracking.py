@@ -1,0 +1,56 @@
+"""The paper's main simulation, full horizon: what the controller guarantees."""
+
+import numpy as np
+import pytest
+
+from safeadmit_drake.metrics import summarize
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.simulate import simulate
+
+
+def _run(*overrides):
+    scenario = load_scenario("paper-tracking", overrides=list(overrides))
+    result = simulate(scenario)
+    return result, summarize(result, scenario)
+
+
+@pytest.fixture(scope="module")
+def default_run():
+    return _run()
+
+
+def test_the_arm_stays_in_the_time_varying_set(default_run):
+    _, summary = default_run
+    assert summary["max_constraint_value"] <= 0
+    assert summary["max_reference_constraint_value"] <= 0
+
+
+def test_the_mode_switches_at_witness_located_events(default_run):
+    result, summary = default_run
+    assert summary["mode_switches"] >= 10
+    assert summary["max_abs_guard_at_switch"] <= 1e-5
+    entries = [e for e in result.switch_events if e.to_mode == 2]
+    assert entries and max(abs(e.phi) for e in entries) <= 1e-5
+    # Switching happens only while the human pushes (10 s to 21 s).
+    assert 10 < result.switch_events[0].time and result.switch_events[-1].time < 21
+
+
+def test_the_reference_tracks_and_the_push_is_felt(default_run):
+    result, summary = default_run
+    E, E_r = result.signals["task_state"], result.signals["reference_state"]
+    assert np.max(np.abs(E[:, 0] - E_r[:, 0])) < 0.015  # within the envelope D̄
+    assert summary["max_position"][0] > 0.23  # the arm yields to the push up to the bound
+    assert abs(E[-1, 0]) < 0.01  # and returns to ξ_d after it
+
+
+def test_without_the_safety_layer_the_arm_leaves_the_set():
+    _, summary = _run("proposed.switching_law=off")
+    assert summary["mode_switches"] == 0
+    assert summary["max_constraint_value"] > 0.03
+
+
+def test_zero_initial_gains_lag_the_stiff_reference(default_run):
+    _, summary = _run("proposed.gain_init=zero")
+    assert summary["max_reference_constraint_value"] <= 0  # the reference is still shaped
+    assert summary["max_constraint_value"] > 0  # but the arm, untrained, overshoots it
+    assert summary["reference_tracking"]["iae"] > 10 * default_run[1]["reference_tracking"]["iae"]
