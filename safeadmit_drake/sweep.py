@@ -140,21 +140,40 @@ class SweepPoint:
             return load_scenario(self.scenario, path, self.all_overrides, self.duration)
 
     def identity_row(self):
-        """The columns that say which run this is: key, scenario, controller, grid values."""
+        """The columns that say which run this is: key, scenario, controller, grid values.
+
+        A grid value is the field's value in the loaded scenario (``1e-3``
+        gives ``0.001``), a list as JSON text; for a point that does not
+        load, the value text parsed as YAML.
+        """
         row = {"key": self.key, "scenario": self.scenario, "controller": self.controller}
-        row.update({path: parameter_value(value) for path, value in self.parameters})
+        try:
+            scenario = self.load()
+        except ScenarioError:
+            scenario = None
+        for path, text in self.parameters:
+            value = _yaml_or_text(text)
+            if scenario is not None:
+                value = functools.reduce(getattr, path.split("."), scenario)
+            row[path] = parameter_value(value, text)
         return row
 
 
-def parameter_value(text):
-    """The table value of a grid value: a YAML scalar as such, a list or mapping as JSON text."""
+def _yaml_or_text(text):
     try:
-        value = yaml.safe_load(text)
+        return yaml.safe_load(text)
     except yaml.YAMLError:
         return text
-    if isinstance(value, (list, dict)):
+
+
+def parameter_value(value, text):
+    """The table cell of a grid value: a scalar as such, a list or mapping as JSON, else ``text``."""
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    try:
         return json.dumps(value)
-    return value
+    except TypeError:
+        return text
 
 
 def value_text(value):
@@ -366,6 +385,9 @@ def run_sweep(points, executor, out_dir, progress=None):
 
     Notes
     -----
+    Points that resolve to the same run (one key) run once and share one
+    row, which carries the grid values of each of them; e.g. a later sweep
+    into the same folder whose point equals an earlier one reuses its row.
     If the loop is interrupted (``KeyboardInterrupt``), the points not yet
     started are cancelled and the rows written so far stay in the CSV.
     """
@@ -389,6 +411,9 @@ def run_sweep(points, executor, out_dir, progress=None):
     finally:
         for future in futures:
             future.cancel()
+        for point in points:
+            if point.key in results.rows:
+                _label(results.rows[point.key], point)
         results.close()
     rows = [results.rows[point.key] for point in points]
     return SweepOutcome(
@@ -400,6 +425,13 @@ def run_sweep(points, executor, out_dir, progress=None):
         csv_path=results.path,
         parquet_path=write_parquet(out),
     )
+
+
+def _label(row, point):
+    """Fill the point's grid values into ``row`` where it has none (several points, one run)."""
+    for path, value in point.identity_row().items():
+        if row.get(path) in (None, ""):
+            row[path] = value
 
 
 SUMMARY_COLUMNS = ("max_constraint_value", "mode_switches", "iae")
@@ -427,7 +459,9 @@ def format_outcome(outcome, wall_time):
             lines.append("| " + " | ".join(_cell(row.get(name)) for name in header) + " |")
     for row in outcome.rows:
         if row["error"]:
-            values = ", ".join(f"{path}={row.get(path)}" for path in outcome.parameters)
+            values = ", ".join(
+                f"{path}={row[path]}" for path in outcome.parameters if row.get(path) not in (None, "")
+            )
             lines.append(f"failed {row['controller']} {values}: {row['error']}")
     files = [str(outcome.csv_path)] + ([str(outcome.parquet_path)] if outcome.parquet_path else [])
     lines.append("wrote " + " and ".join(files))

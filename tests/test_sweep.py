@@ -112,7 +112,7 @@ def test_results_load_as_a_typed_table(tmp_path):
     frame = sweep.load_results(tmp_path)
     from_csv = sweep.load_results(tmp_path, prefer_parquet=False)
     assert frame.equals(from_csv)
-    assert list(frame["force.amplitude"]) == ["[0.5, 0]", "[1, 0]"]
+    assert list(frame["force.amplitude"]) == ["[0.5, 0.0]", "[1.0, 0.0]"]
     assert frame["max_constraint_value"].dtype == float
     assert list(frame["error"]) == ["", ""]
     assert frame["max_position_1"].iloc[1] > frame["max_position_1"].iloc[0] > 0.1
@@ -135,6 +135,23 @@ def test_rerun_computes_only_the_missing_points(tmp_path):
     assert sorted(after) == sorted(p.key for p in points)
     for key, row in before.items():
         assert after[key] == row  # same wall time: not simulated again
+
+
+def test_points_of_one_run_share_its_row(tmp_path):
+    short = {"duration": 1.0}
+    stiffness = sweep.grid_points(
+        "paper-tracking", {"proposed.stiff.stiffness": ["[40,40]", "[60,60]"]}, **short
+    )
+    hysteresis = sweep.grid_points("paper-tracking", {"proposed.hysteresis": ["1e-3", "1e-2"]}, **short)
+    with concurrent.futures.ThreadPoolExecutor(1) as executor:
+        sweep.run_sweep(stiffness, executor, tmp_path, progress=False)
+        second = sweep.run_sweep(hysteresis, executor, tmp_path, progress=False)
+    assert second.skipped == [stiffness[0].key] == [hysteresis[0].key]  # both are the defaults
+    assert second.rows[0]["proposed.hysteresis"] == 0.001
+    rows = {row["key"]: row for row in _read_csv(tmp_path)}
+    assert len(rows) == 3
+    assert rows[stiffness[0].key]["proposed.stiff.stiffness"] == "[40.0, 40.0]"
+    assert rows[stiffness[0].key]["proposed.hysteresis"] == "0.001"
 
 
 def test_interrupted_command_resumes_where_it_stopped(tmp_path):
