@@ -60,11 +60,6 @@ class InvarianceTerms:
     phi_upper: np.ndarray
     phi_lower: np.ndarray
 
-    @property
-    def phi_max(self):
-        """``Φ_max`` per axis (section II-A)."""
-        return np.maximum(self.phi_upper, self.phi_lower)
-
 
 def box_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma):
     """Φ of the upper and lower box constraints of each axis (eq.Phidef).

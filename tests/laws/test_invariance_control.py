@@ -61,7 +61,7 @@ def test_nominal_input_passes_inside_the_set():
     k, zero = np.array([0.25, 0.35]), np.zeros(2)
     u_nom = np.array([3.0, -3.0])
     terms = invariance_command(u_nom, xi, xi_dot, k, zero, zero, GAMMA, PULL_BACK)
-    assert np.all(terms.phi_max < 0)
+    assert np.all(np.maximum(terms.phi_upper, terms.phi_lower) < 0)
     np.testing.assert_array_equal(terms.u, u_nom)
 
 
