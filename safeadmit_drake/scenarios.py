@@ -14,26 +14,25 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from safeadmit_drake.errors import ScenarioError
 
-List = typing.List
 
 
 @dataclasses.dataclass
 class BoundConfig:
     """Box ``|ξ_i| < k_ci(t) = offset + amplitude sin(frequency t + phase)`` (eq.xbound)."""
 
-    offset: List[float] = dataclasses.field(default_factory=lambda: [0.25, 0.35])
-    amplitude: List[float] = dataclasses.field(default_factory=lambda: [0.01, 0.0])
-    frequency: List[float] = dataclasses.field(default_factory=lambda: [-0.75, 0.0])
-    phase: List[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+    offset: list[float] = dataclasses.field(default_factory=lambda: [0.25, 0.35])
+    amplitude: list[float] = dataclasses.field(default_factory=lambda: [0.01, 0.0])
+    frequency: list[float] = dataclasses.field(default_factory=lambda: [-0.75, 0.0])
+    phase: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
 
 
 @dataclasses.dataclass
 class AdmittanceConfig:
     """Desired admittance ``M_a, D_a, K_a`` (diagonals) of eq.admittance."""
 
-    mass: List[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0])
-    damping: List[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
-    stiffness: List[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
+    mass: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0])
+    damping: list[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
+    stiffness: list[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
 
 
 @dataclasses.dataclass
@@ -45,9 +44,9 @@ class ForceConfig:
     """
 
     profile: str = "paper-smooth"
-    amplitude: List[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0])
-    times: List[float] = dataclasses.field(default_factory=list)
-    values: List[List[float]] = dataclasses.field(default_factory=list)
+    amplitude: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0])
+    times: list[float] = dataclasses.field(default_factory=list)
+    values: list[list[float]] = dataclasses.field(default_factory=list)
 
 
 @dataclasses.dataclass
@@ -63,15 +62,15 @@ class DisturbanceConfig:
     sample_rate: float = 1000.0
     hold: str = "first_order"
     seed: int = 0
-    gain: List[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0])
+    gain: list[float] = dataclasses.field(default_factory=lambda: [1.0, 1.0])
 
 
 @dataclasses.dataclass
 class ModeConfig:
     """One reference mode ``A_p = [[0, I], [-diag(stiffness), -diag(damping)]]``."""
 
-    stiffness: List[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
-    damping: List[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
+    stiffness: list[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
+    damping: list[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
 
 
 @dataclasses.dataclass
@@ -92,7 +91,7 @@ class ProposedConfig:
     disturbance_bound: float = 0.15
     envelope: typing.Optional[float] = None
     gain_init: str = "nominal"
-    adaptation_rate: List[float] = dataclasses.field(default_factory=lambda: [10.0, 8.0])
+    adaptation_rate: list[float] = dataclasses.field(default_factory=lambda: [10.0, 8.0])
     lyapunov: str = "paper"
 
 
@@ -192,8 +191,8 @@ class Scenario:
     description: str = "The paper's main simulation: time-varying box, proposed controller."
     duration: float = 30.0
     arm: str = "two-link"
-    controllers: List[str] = dataclasses.field(default_factory=lambda: ["proposed"])
-    desired_position: List[float] = dataclasses.field(default_factory=lambda: [0.1, 0.2])
+    controllers: list[str] = dataclasses.field(default_factory=lambda: ["proposed"])
+    desired_position: list[float] = dataclasses.field(default_factory=lambda: [0.1, 0.2])
     elbow: str = "up"
     bound: BoundConfig = dataclasses.field(default_factory=BoundConfig)
     admittance: AdmittanceConfig = dataclasses.field(default_factory=AdmittanceConfig)
