@@ -314,7 +314,7 @@ def run_point(point):
         summary = summarize(simulate(scenario, point.controller), scenario)
     except ScenarioError as error:
         return {**row, "error": str(error)}
-    except Exception as error:  # noqa: BLE001 - a sweep records any failure and goes on
+    except Exception as error:  # a sweep records any failure and goes on
         return {**row, "error": f"{type(error).__name__}: {error}"}
     row.update({name: summary.get(name) for name in METRIC_COLUMNS})
     for i, value in enumerate(summary["max_position"], start=1):
@@ -404,7 +404,7 @@ def run_sweep(points, executor, out_dir, progress=None):
             point = futures[future]
             try:
                 row = future.result()
-            except Exception as error:  # noqa: BLE001 - e.g. a worker process died
+            except Exception as error:  # e.g. a worker process died
                 row = {**point.identity_row(), "error": f"{type(error).__name__}: {error}"}
             results.append(row)
             computed.append(point.key)
