@@ -8,9 +8,10 @@ whole horizon ``[0, T]``, with the Euclidean norm over task axes:
 The top-level integrals use ``e = ξ - ξ_d`` (the paper's ``e``,
 eq.erroradmittance); ``reference_tracking`` holds the same integrals for
 ``e_a = ξ - ξ_r``, the error to the controller's own reference.
-Control figures use the joint torque ``τ`` at the log samples:
-``rms_control = sqrt(mean_t ‖τ‖²)`` and
-``control_total_variation = Σ_k ‖τ_{k+1} - τ_k‖₁``.
+Control figures use the joint torque ``τ``: ``rms_control = sqrt(mean_t ‖τ‖²)``
+on the log samples; ``control_total_variation = Σ_k ‖τ_{k+1} - τ_k‖₁`` over
+every simulator step (``control_total_variation_logged``: the same over the
+log samples, which aliases a control that chatters faster than the log).
 """
 
 import numpy as np
@@ -68,7 +69,8 @@ def summarize(result, scenario):
         "switch_events": [event.to_dict() for event in result.switch_events],
         **error_integrals(t, E[:, :m]),
         "rms_control": rms(tau),
-        "control_total_variation": total_variation(tau),
+        "control_total_variation": result.control_total_variation,
+        "control_total_variation_logged": total_variation(tau),
         "sim_time_s": result.sim_time_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,

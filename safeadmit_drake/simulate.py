@@ -5,6 +5,7 @@ import time
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
 
@@ -27,6 +28,7 @@ class SimulationResult:
     num_steps: int
     design: object = None
     extra: dict = dataclasses.field(default_factory=dict)
+    control_total_variation: float = None
 
     @property
     def realtime_factor(self):
@@ -53,6 +55,8 @@ def simulate(scenario, controller="proposed", meshcat=None):
     context.SetAccuracy(scenario.simulator.accuracy)
     if handles.view is not None:
         handles.view.start_recording()
+    variation = _StepVariation(handles.controller.logged["actuation"])
+    simulator.set_monitor(variation)
     start = time.perf_counter()
     simulator.Initialize()
     simulator.AdvanceTo(scenario.duration)
@@ -82,7 +86,30 @@ def simulate(scenario, controller="proposed", meshcat=None):
         num_steps=simulator.get_num_steps_taken(),
         design=handles.controller.systems.get("design"),
         extra=_extra(handles, context),
+        control_total_variation=variation.total,
     )
+
+
+class _StepVariation:
+    """Simulator monitor: ``Σ ‖τ_{k+1} - τ_k‖₁`` of an output over every simulator step.
+
+    Unlike a sum over the log samples, it does not alias a control that
+    chatters faster than the log. The value it evaluates at a step's end is
+    the one the next step's first stage reuses from the cache.
+    """
+
+    def __init__(self, port):
+        self._port = port
+        self._system = port.get_system()
+        self._last = None
+        self.total = 0.0
+
+    def __call__(self, root_context):
+        value = self._port.Eval(self._system.GetMyContextFromRoot(root_context))
+        if self._last is not None:
+            self.total += float(np.sum(np.abs(value - self._last)))
+        self._last = value
+        return EventStatus.Succeeded()
 
 
 def _extra(handles, context):
