@@ -71,6 +71,8 @@ def validate_common(scenario):
     _require_positive("duration", [scenario.duration])
     _require_positive("log_period", [scenario.log_period])
     _require_positive("simulator.accuracy", [scenario.simulator.accuracy])
+    if scenario.witness_accuracy is not None:
+        _require_positive("witness_accuracy", [scenario.witness_accuracy])
     _require_positive("simulator.max_step_size", [scenario.simulator.max_step_size])
     if scenario.elbow not in ("up", "down"):
         raise ScenarioError("elbow", f"expected 'up' or 'down', got {scenario.elbow!r}")

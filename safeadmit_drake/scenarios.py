@@ -209,6 +209,7 @@ class Scenario:
         )
     )
     log_period: float = 0.01
+    witness_accuracy: typing.Optional[float] = None
 
 
 NAMED_SCENARIOS = {

@@ -42,9 +42,10 @@ class SimulationResult:
 def simulate(scenario, controller="proposed", meshcat=None):
     """Simulate ``scenario`` with the named controller for ``scenario.duration`` s.
 
-    The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``),
-    and the context accuracy that governs witness isolation is set to the
-    same value. With a ``meshcat``, the arm and its safe box are drawn in
+    The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``).
+    The context accuracy, which sets Drake's witness isolation window to
+    ``0.01 × accuracy`` seconds, is ``scenario.witness_accuracy``, or the
+    integrator's accuracy when that is null. With a ``meshcat``, the arm and its safe box are drawn in
     it while the run goes, and the run is published to it as an animation
     (:func:`safeadmit_drake.visualization.save_static_html` saves it).
     """
@@ -52,7 +53,7 @@ def simulate(scenario, controller="proposed", meshcat=None):
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
-    context.SetAccuracy(scenario.simulator.accuracy)
+    context.SetAccuracy(scenario.witness_accuracy or scenario.simulator.accuracy)
     if handles.view is not None:
         handles.view.start_recording()
     variation = _StepVariation(handles.controller.logged["actuation"])
