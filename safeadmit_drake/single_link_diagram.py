@@ -312,10 +312,9 @@ def build_single_link_diagram(scenario, controller="proposed"):
         voltage=amplifier.get_input_port(),
     )
     parts = SINGLE_LINK_CONTROLLER_BUILDERS[controller](builder, scenario, env)
+    parts.logged.update(task_state=task_state.get_output_port(), actuation=amplifier.get_output_port())
     logged = {
         **parts.logged,
-        "task_state": task_state.get_output_port(),
-        "actuation": amplifier.get_output_port(),
         "interaction_force": force.get_output_port(),
         "force_estimate": observer.GetOutputPort("force_estimate"),
         "disturbance": disturbance.get_output_port(),

@@ -46,6 +46,7 @@ def test_build_diagram_dispatches_on_the_arm():
     _, handles = build_diagram(load_scenario("hardware-single-link"))
     assert handles.plant.num_positions() == 1
     assert "observer" in handles.controller.systems
+    assert {"task_state", "actuation"} <= set(handles.controller.logged)
     assert {"task_state", "actuation", "reference_state", "mode", "interaction_force"} <= set(handles.loggers)
     assert {"force_estimate", "disturbance", "measured_angle", "measured_velocity"} <= set(handles.loggers)
 
