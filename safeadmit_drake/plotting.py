@@ -23,6 +23,10 @@ def _shade_stiff_mode(ax, t, mode):
         ax.axvspan(t[start], t[min(stop, t.size - 1)], color="tab:red", alpha=0.12, lw=0)
 
 
+def _unit(scenario):
+    return "rad" if scenario.arm == "single-link" else "m"
+
+
 def plot_tracking(result, scenario, path):
     """ξ_i, ξ_ri and the bound ±k_ci(t) per task axis (the paper's tracking figure)."""
     t = result.time
@@ -34,15 +38,20 @@ def plot_tracking(result, scenario, path):
     for i, ax in enumerate(axes[:, 0]):
         ax.plot(t, E[:, i] + xi_d[i], label=f"ξ{i + 1}", color="tab:blue")
         if "reference_state" in result.signals:
-            ax.plot(t, result.signals["reference_state"][:, i] + xi_d[i], "--",
-                    label=f"ξr{i + 1}", color="tab:orange")
+            ax.plot(
+                t,
+                result.signals["reference_state"][:, i] + xi_d[i],
+                "--",
+                label=f"ξr{i + 1}",
+                color="tab:orange",
+            )
         ax.plot(t, k[:, i], "k", lw=1, label="bound k_c")
         envelope = getattr(result.design, "envelope", 0.0)
         if envelope:
             ax.plot(t, k[:, i] - envelope, "k:", lw=1, label="k_c - D̄")
         if "mode" in result.signals:
             _shade_stiff_mode(ax, t, result.signals["mode"][:, i])
-        ax.set_ylabel(f"axis {i + 1} (m)")
+        ax.set_ylabel(f"axis {i + 1} ({_unit(scenario)})")
         ax.legend(loc="lower right", fontsize=8, ncol=4)
     axes[-1, 0].set_xlabel("time (s)")
     axes[0, 0].set_title(f"{scenario.name}: {result.controller} (shaded: stiff mode)")
@@ -100,7 +109,7 @@ def plot_comparison(results, scenario, path_trajectory, path_control):
     t = results[0].time
     ax.plot(t, bound.evaluate(t)[0][:, 0], "k", lw=1, label="bound k_c1")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("ξ1 (m)")
+    ax.set_ylabel(f"ξ1 ({_unit(scenario)})")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path_trajectory, dpi=120)

@@ -15,7 +15,6 @@ from pydrake.systems.analysis import SimulatorConfig
 from safeadmit_drake.errors import ScenarioError
 
 
-
 @dataclasses.dataclass
 class BoundConfig:
     """Box ``|ξ_i| < k_ci(t) = offset + amplitude sin(frequency t + phase)`` (eq.xbound)."""

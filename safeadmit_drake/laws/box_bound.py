@@ -49,7 +49,9 @@ class BoxBound:
 
     @functools.cached_property
     def _axis_parameters(self):
-        return list(zip(*(v.tolist() for v in (self.offset, self.amplitude, self.frequency, self.phase))))
+        return list(
+            zip(*(v.tolist() for v in (self.offset, self.amplitude, self.frequency, self.phase)), strict=True)
+        )
 
     def minimum(self):
         """Smallest half-width over all time, per axis."""

@@ -30,7 +30,7 @@ from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.systems.switched_reference_model import (
     SWITCHING_LAWS,
     SwitchEvent,
-    _SwitchLog,
+    SwitchLog,
 )
 
 
@@ -188,7 +188,7 @@ class SingleLinkProposedController(LeafSystem):
             new_mode[i], phis[i], guard = self._next_mode(t, E_r, f, i, mode[i])
             if new_mode[i] != mode[i]:
                 event_record = SwitchEvent(t, i, int(mode[i]), int(new_mode[i]), float(phis[i]), float(guard))
-                log.set_value(_SwitchLog(event_record, log.get_value()))
+                log.set_value(SwitchLog(event_record, log.get_value()))
 
         E = np.concatenate([theta - self._xi_d, omega])
         K = active_gain(estimates, new_mode)
@@ -222,12 +222,7 @@ class SingleLinkProposedController(LeafSystem):
 
     def switch_events(self, context):
         """All switch events so far, oldest first."""
-        events = []
-        node = context.get_abstract_state(int(self._log)).get_value()
-        while node is not None:
-            events.append(node.event)
-            node = node.previous
-        return events[::-1]
+        return SwitchLog.events(context.get_abstract_state(int(self._log)).get_value())
 
     def step_times(self):
         """Wall time (s) of every update so far, in order."""

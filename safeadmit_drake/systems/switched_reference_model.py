@@ -58,8 +58,8 @@ class SwitchEvent:
         return dataclasses.asdict(self)
 
 
-class _SwitchLog:
-    """Immutable cons cell of switch events, newest first.
+class SwitchLog:
+    """Immutable cons cell of switch events, newest first (``None`` is empty).
 
     Drake copies abstract state with ``copy.deepcopy``; an immutable node is
     safe to share, so copying returns it unchanged and appending is O(1).
@@ -73,6 +73,15 @@ class _SwitchLog:
 
     def __deepcopy__(self, memo):
         return self
+
+    @staticmethod
+    def events(log):
+        """The events of ``log``, oldest first."""
+        events = []
+        while log is not None:
+            events.append(log.event)
+            log = log.previous
+        return events[::-1]
 
 
 class SwitchedReferenceModel(LeafSystem):
@@ -126,7 +135,7 @@ class SwitchedReferenceModel(LeafSystem):
         self._envelope = float(envelope)
         self._epsilon = float(hysteresis)
         self._axis_constants = list(
-            zip(self._inv_mass.tolist(), self._stiffness[1].tolist(), self._xi_d.tolist())
+            zip(self._inv_mass.tolist(), self._stiffness[1].tolist(), self._xi_d.tolist(), strict=True)
         )
 
         self._force = self.DeclareVectorInputPort("interaction_force", m)
@@ -185,9 +194,7 @@ class SwitchedReferenceModel(LeafSystem):
         inv_mass, stiffness, xi_d = self._axis_constants[i]
         force_accel = inv_mass * self._force.Eval(context)[i]
         k, k_dot, k_ddot = self._bound.evaluate_axis(context.get_time(), i)
-        return box_axis_terms(
-            e_r, e_r_dot, force_accel, stiffness, xi_d, k - self._envelope, k_dot, k_ddot
-        )
+        return box_axis_terms(e_r, e_r_dot, force_accel, stiffness, xi_d, k - self._envelope, k_dot, k_ddot)
 
     def invariance_value(self, context, i):
         """``Φ_max`` of axis ``i`` (may be ``+inf``)."""
@@ -218,16 +225,11 @@ class SwitchedReferenceModel(LeafSystem):
         )
         state.get_mutable_discrete_state().get_mutable_vector(0)[i] = float(to_mode)
         log = state.get_mutable_abstract_state(int(self._log_index))
-        log.set_value(_SwitchLog(event, log.get_value()))
+        log.set_value(SwitchLog(event, log.get_value()))
 
     def _calc_invariance_value(self, context, output):
         output.SetFromVector([self.invariance_value(context, i) for i in range(self._m)])
 
     def switch_events(self, context):
         """All switch events so far, oldest first."""
-        events = []
-        node = context.get_abstract_state(int(self._log_index)).get_value()
-        while node is not None:
-            events.append(node.event)
-            node = node.previous
-        return events[::-1]
+        return SwitchLog.events(context.get_abstract_state(int(self._log_index)).get_value())
