@@ -43,6 +43,12 @@ def test_the_reference_tracks_and_the_push_is_felt(default_run):
     assert abs(E[-1, 0]) < 0.01  # and returns to ξ_d after it
 
 
+def test_step_variation_sees_at_least_what_the_log_sees(default_run):
+    # The log samples are simulator step ends, so the per-step sum refines the logged one.
+    _, summary = default_run
+    assert summary["control_total_variation"] >= summary["control_total_variation_logged"] > 0
+
+
 def test_without_the_safety_layer_the_arm_leaves_the_set():
     _, summary = _run("proposed.switching_law=off")
     assert summary["mode_switches"] == 0
