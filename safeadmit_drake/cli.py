@@ -4,7 +4,9 @@ Bad input exits with status 2 and one message naming the field.
 """
 
 import argparse
+import pathlib
 import sys
+import time
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario, scenario_names
@@ -107,8 +109,6 @@ def _start_meshcat(scenario, args):
 
 def _save_recording(meshcat, record, controller, count):
     """Write ``--record FILE.html``; with several controllers, ``FILE_<controller>.html`` each."""
-    import pathlib
-
     from safeadmit_drake.visualization import save_static_html
 
     path = pathlib.Path(record)
@@ -118,8 +118,6 @@ def _save_recording(meshcat, record, controller, count):
 
 
 def _sweep(args):
-    import time
-
     from safeadmit_drake import sweep
 
     grid = {}
