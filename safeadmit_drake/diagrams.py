@@ -105,15 +105,15 @@ def add_proposed_controller(builder, scenario, env):
     builder.Connect(reference.GetOutputPort("mode"), gain.GetInputPort("mode"))
     builder.Connect(gain.GetOutputPort("gain"), controller.GetInputPort("gain"))
     builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
+    # Logged: what the metrics and figures use. The diagnostic ports `task_command` and
+    # `invariance_value` are left out: each would cost a Python evaluation per log sample.
     return ControllerParts(
         systems={"reference": reference, "gain": gain, "controller": controller, "design": design},
         logged={
             "task_state": controller.GetOutputPort("task_state"),
             "actuation": controller.GetOutputPort("actuation"),
-            "task_command": controller.GetOutputPort("task_command"),
             "reference_state": reference.GetOutputPort("reference_state"),
             "mode": reference.GetOutputPort("mode"),
-            "invariance_value": reference.GetOutputPort("invariance_value"),
             "gain": gain.GetOutputPort("gain"),
         },
     )

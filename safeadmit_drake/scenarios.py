@@ -184,7 +184,15 @@ class HardwareConfig:
 
 @dataclasses.dataclass
 class Scenario:
-    """A complete run: arm, task, force, disturbance, controllers, numerics."""
+    """A complete run: arm, task, force, disturbance, controllers, numerics.
+
+    ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its
+    accuracy). ``witness_accuracy`` is the context accuracy that sets the
+    witness isolation window, ``0.01 × witness_accuracy`` seconds (null: the
+    integrator's accuracy); 1e-2 locates each mode switch to 1e-4 s, where
+    ``|Φ|`` is below 5e-6 on ``paper-tracking``. ``log_period`` is the
+    sampling period of the logged signals.
+    """
 
     name: str = "paper-tracking"
     description: str = "The paper's main simulation: time-varying box, proposed controller."
@@ -208,7 +216,7 @@ class Scenario:
         )
     )
     log_period: float = 0.01
-    witness_accuracy: typing.Optional[float] = None
+    witness_accuracy: typing.Optional[float] = 1e-2
 
 
 NAMED_SCENARIOS = {

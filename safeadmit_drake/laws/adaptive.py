@@ -3,6 +3,11 @@
 import numpy as np
 
 
+def adaptation_matrix(adaptation_rate, B_a, P):
+    """``Γ B_aᵀ 𝒫`` (m × 2m), the constant factor of eq.Kuplaw."""
+    return np.asarray(adaptation_rate, dtype=float)[:, None] * (B_a.T @ P)
+
+
 def adaptive_gain_rate(adaptation_rate, B_a, P, e_a, E):
     """``K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ`` (eq.Kuplaw), an ``m × 2m`` matrix.
 
@@ -18,7 +23,7 @@ def adaptive_gain_rate(adaptation_rate, B_a, P, e_a, E):
     E : ndarray, shape (2m,)
         Error state ``[e; ė]`` of the arm.
     """
-    return -np.outer(np.asarray(adaptation_rate) * (B_a.T @ (P @ e_a)), E)
+    return -np.outer(adaptation_matrix(adaptation_rate, B_a, P) @ e_a, E)
 
 
 def active_gain(estimates, mode):

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from safeadmit_drake.laws.adaptive import active_gain, adaptive_gain_rate
+from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix
 
 GAIN_INITIALIZATIONS = ("nominal", "zero")
 
@@ -38,9 +38,7 @@ class AdaptiveGain(LeafSystem):
         K0 = np.asarray(initial_estimates, dtype=float)
         _, m, n = K0.shape
         self._shape = K0.shape
-        self._gamma = np.asarray(adaptation_rate, dtype=float)
-        self._B_a = np.asarray(B_a, dtype=float)
-        self._P = np.asarray(P, dtype=float)
+        self._adaptation = adaptation_matrix(adaptation_rate, np.asarray(B_a), np.asarray(P))
         self._rows = np.arange(m)
         self._E = self.DeclareVectorInputPort("task_state", n)
         self._E_r = self.DeclareVectorInputPort("reference_state", n)
@@ -63,7 +61,8 @@ class AdaptiveGain(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         E = self._E.Eval(context)
-        rate = adaptive_gain_rate(self._gamma, self._B_a, self._P, E - self._E_r.Eval(context), E)
+        # eq.Kuplaw, K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ, with the constant factor precomputed.
+        rate = -np.outer(self._adaptation @ (E - self._E_r.Eval(context)), E)
         mode = self._mode.Eval(context).astype(int)
         rates = np.zeros(self._shape)
         rates[mode - 1, self._rows, :] = rate

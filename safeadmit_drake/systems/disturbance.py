@@ -18,15 +18,18 @@ from pydrake.trajectories import PiecewisePolynomial
 def disturbance_samples(
     gain, sine_amplitude, sine_frequency, random_amplitude, start, end, sample_rate, seed
 ):
-    """Sample times and values ``(N,), (m, N)`` of the disturbance, zero
-    one sample outside ``(start, end)``."""
+    """Sample times and values ``(N,), (m, N)`` of the disturbance.
+
+    The samples are zero at ``start`` and ``end`` and at one second beyond
+    each, so that the interpolated signal is zero outside ``(start, end)``.
+    """
     rng = np.random.default_rng(seed)
     gain = np.asarray(gain, dtype=float)
     period = 1.0 / sample_rate
     inner = np.arange(start + period, end, period)
     r_o = rng.uniform(0.0, 1.0, size=(gain.size, inner.size))
     d = gain[:, None] * (sine_amplitude * np.sin(sine_frequency * inner) + random_amplitude * r_o)
-    times = np.concatenate([[min(0.0, start), start], inner, [end, end + period]])
+    times = np.concatenate([[start - 1.0, start], inner, [end, end + 1.0]])
     zeros = np.zeros((gain.size, 2))
     return times, np.hstack([zeros, d, zeros])
 

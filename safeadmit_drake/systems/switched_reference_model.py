@@ -22,6 +22,7 @@ event, so the Simulator locates it in time; each is recorded as a
 """
 
 import dataclasses
+import functools
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -31,6 +32,7 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
+from safeadmit_drake.laws.admittance import second_order_matrix
 from safeadmit_drake.laws.invariance import (
     axis_invariance_value,
     box_axis_terms,
@@ -131,6 +133,7 @@ class SwitchedReferenceModel(LeafSystem):
         self._stiffness = np.array([compliant[0], stiff[0]], dtype=float)
         self._damping = np.array([compliant[1], stiff[1]], dtype=float)
         self._inv_mass = 1.0 / np.asarray(virtual_mass, dtype=float)
+        self._B_a = np.vstack([np.zeros((m, m)), np.diag(self._inv_mass)])
         self._bound = bound
         self._envelope = float(envelope)
         self._epsilon = float(hysteresis)
@@ -179,13 +182,18 @@ class SwitchedReferenceModel(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        stiff = context.get_discrete_state(0).get_value() > 1.5
-        m = self._m
-        e_r, e_r_dot = x[:m], x[m:]
-        k = np.where(stiff, self._stiffness[1], self._stiffness[0])
-        d = np.where(stiff, self._damping[1], self._damping[0])
-        accel = self._inv_mass * self._force.Eval(context) - k * e_r - d * e_r_dot
-        derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_r_dot, accel]))
+        A = self._mode_matrix(tuple(context.get_discrete_state(0).get_value()))
+        f = self._force.Eval(context)
+        derivatives.get_mutable_vector().SetFromVector(A @ x + self._B_a @ f)
+
+    @functools.lru_cache(maxsize=None)  # noqa: B019 (one matrix per mode vector, at most 2^m)
+    def _mode_matrix(self, mode):
+        """``A_p`` of eq.refmodels for the mode vector ``p``."""
+        stiff = np.asarray(mode) > 1.5
+        return second_order_matrix(
+            np.where(stiff, self._stiffness[1], self._stiffness[0]),
+            np.where(stiff, self._damping[1], self._damping[0]),
+        )
 
     def axis_terms(self, context, i):
         """Upper and lower ``(h, ḣ, γ)`` of axis ``i`` (see ``box_axis_terms``)."""

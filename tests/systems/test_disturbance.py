@@ -55,3 +55,11 @@ def test_holds():
     np.testing.assert_allclose(slopes, slopes[0], rtol=1e-6)
     with pytest.raises(ValueError, match="unknown hold"):
         Disturbance([1.0], hold="cubic")
+
+
+@pytest.mark.parametrize("start, end", [(0.0, 2.0), (3.0, 3.5)])
+def test_window_may_start_at_time_zero(start, end):
+    system = Disturbance([1.0], start=start, end=end, seed=2)
+    inside = _sample(system, np.linspace(start + 0.01, end - 0.01, 20))
+    assert np.all(inside != 0.0)
+    np.testing.assert_array_equal(_sample(system, [end + 0.01, end + 5.0]), 0.0)
