@@ -68,7 +68,19 @@ def test_grid_is_the_cartesian_product_with_controllers_fastest():
 
 def test_key_is_a_stable_hash_of_the_resolved_run():
     point = sweep.SweepPoint("paper-tracking", overrides=("duration=3",))
-    assert point.key == "1fd479a00e24635a"  # the same in every process and session
+    # The same in every process and session: a fresh interpreter with another hash seed agrees.
+    code = (
+        "from safeadmit_drake import sweep;"
+        "print(sweep.SweepPoint('paper-tracking', overrides=('duration=3',)).key)"
+    )
+    other = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, "PYTHONHASHSEED": "123"},
+    )
+    assert point.key == other.stdout.strip()
     assert point.key == sweep.SweepPoint("paper-tracking", duration=3.0).key
     assert point.key != sweep.SweepPoint("paper-tracking", overrides=("duration=4",)).key
     assert point.key != sweep.SweepPoint("paper-tracking", "ppc", overrides=("duration=3",)).key
