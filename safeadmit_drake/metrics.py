@@ -18,6 +18,21 @@ import numpy as np
 
 from safeadmit_drake.laws.box_bound import BoxBound
 
+SCALAR_METRICS = (
+    "max_constraint_value",
+    "max_reference_constraint_value",
+    "mode_switches",
+    "ise",
+    "iae",
+    "itse",
+    "itae",
+    "rms_control",
+    "control_total_variation",
+    "wall_time_s",
+    "realtime_factor",
+)
+"""The scalar figures of a run's summary that tables and sweeps report."""
+
 
 def _trapezoid(y, t):
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))

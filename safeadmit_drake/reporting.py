@@ -11,22 +11,10 @@ import pathlib
 import numpy as np
 
 from safeadmit_drake import plotting
-from safeadmit_drake.metrics import summarize
+from safeadmit_drake.metrics import SCALAR_METRICS, summarize
 from safeadmit_drake.scenarios import dump_scenario
 
-TABLE_COLUMNS = (
-    "max_constraint_value",
-    "max_reference_constraint_value",
-    "mode_switches",
-    "ise",
-    "iae",
-    "itse",
-    "itae",
-    "rms_control",
-    "control_total_variation",
-    "wall_time_s",
-    "realtime_factor",
-)
+TABLE_COLUMNS = SCALAR_METRICS
 
 
 def _json_default(value):

@@ -36,6 +36,7 @@ import tempfile
 import yaml
 
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.metrics import SCALAR_METRICS
 from safeadmit_drake.scenarios import dump_scenario, load_scenario
 from safeadmit_drake.sweep_table import CSV_NAME, ResultsFile, load_results, write_parquet
 
@@ -55,19 +56,7 @@ __all__ = [
     "validate_points",
 ]
 
-METRIC_COLUMNS = (
-    "max_constraint_value",
-    "max_reference_constraint_value",
-    "mode_switches",
-    "ise",
-    "iae",
-    "itse",
-    "itae",
-    "rms_control",
-    "control_total_variation",
-    "wall_time_s",
-    "realtime_factor",
-)
+METRIC_COLUMNS = SCALAR_METRICS
 """Scalar figures of ``summary.json`` (see :mod:`safeadmit_drake.metrics`) kept per point."""
 
 TIMING_COLUMNS = ("wall_time_s", "realtime_factor")
