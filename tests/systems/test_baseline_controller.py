@@ -5,6 +5,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from safeadmit_drake.arm import make_two_link_plant, two_link_inverse_kinematics
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.systems.ablf_controller import AblfController
+from safeadmit_drake.systems.baseline_controller import BaselineController
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.systems.ppc_controller import PpcController
 
@@ -89,4 +90,17 @@ def test_task_state_depends_on_the_plant_state_only(name):
     force = controller.GetInputPort("interaction_force").get_index()
     plant_state = controller.GetInputPort("plant_state").get_index()
     assert controller.HasDirectFeedthrough(plant_state, task_state)
+    assert not controller.HasDirectFeedthrough(force, task_state)
+
+
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_every_baseline_has_the_base_ports(name):
+    controller = BUILDERS[name]()
+    assert isinstance(controller, BaselineController)
+    inputs = {controller.get_input_port(i).get_name() for i in range(controller.num_input_ports())}
+    assert inputs == {"plant_state", "interaction_force"}
+    for port in ("actuation", "task_state", "reference_state", "admittance_state"):
+        assert controller.HasOutputPort(port)
+    task_state = controller.GetOutputPort("task_state").get_index()
+    force = controller.GetInputPort("interaction_force").get_index()
     assert not controller.HasDirectFeedthrough(force, task_state)
