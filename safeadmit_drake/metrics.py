@@ -102,5 +102,8 @@ def summarize(result, scenario):
     if result.switch_events:
         guards = [abs(event.guard) for event in result.switch_events]
         summary["max_abs_guard_at_switch"] = float(np.max(guards))
+    if "clip_count" in result.signals:
+        # ABLF and PPC: simulator steps at which the barrier or funnel argument was clipped.
+        summary["clip_count"] = result.signals["clip_count"][-1].astype(int).tolist()
     summary.update(result.extra)
     return summary

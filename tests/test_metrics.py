@@ -2,7 +2,9 @@ import numpy as np
 import pytest
 
 from safeadmit_drake.laws.box_bound import BoxBound
-from safeadmit_drake.metrics import error_integrals, max_box_violation, rms, total_variation
+from safeadmit_drake.metrics import error_integrals, max_box_violation, rms, summarize, total_variation
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.simulate import simulate
 
 
 def test_error_integrals_of_a_constant_error():
@@ -34,3 +36,10 @@ def test_box_violation_sign():
     assert max_box_violation(t, np.array([[0.2], [-0.24]]), bound) == pytest.approx(-0.01)
     assert max_box_violation(t, np.array([[0.2], [-0.26]]), bound) == pytest.approx(0.01)
     assert max_box_violation(t, np.array([[0.2], [-0.24]]), bound, margin=0.015) == pytest.approx(0.005)
+
+
+def test_summary_reports_the_baselines_clip_count():
+    scenario = load_scenario("paper-comparison-tight", overrides=["duration=12"])
+    summary = summarize(simulate(scenario, "ablf"), scenario)
+    assert summary["clip_count"] == [0, 0]  # the barrier argument never reached its clip
+    assert summary["max_constraint_value"] < 0
