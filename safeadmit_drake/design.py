@@ -6,6 +6,7 @@ Every check names the scenario field at fault (:class:`ScenarioError`).
 import dataclasses
 
 import numpy as np
+from pydrake.systems.analysis import GetIntegrationSchemes
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.adaptive import per_axis_lyapunov
@@ -68,6 +69,11 @@ def validate_common(scenario):
     axes = ARM_TASK_AXES[scenario.arm]
     if m != axes:
         raise ScenarioError("desired_position", f"the {scenario.arm} arm has {axes} task axes, got {m}")
+    if scenario.simulator.integration_scheme not in GetIntegrationSchemes():
+        raise ScenarioError(
+            "simulator.integration_scheme",
+            f"expected one of {GetIntegrationSchemes()}, got {scenario.simulator.integration_scheme!r}",
+        )
     _require_positive("duration", [scenario.duration])
     _require_positive("log_period", [scenario.log_period])
     _require_positive("simulator.accuracy", [scenario.simulator.accuracy])

@@ -23,7 +23,7 @@ from safeadmit_drake.baseline_diagrams import (
     add_invariance_controller,
     add_ppc_controller,
 )
-from safeadmit_drake.design import design_proposed
+from safeadmit_drake.design import design_proposed, validate_common
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.systems.adaptive_gain import AdaptiveGain
 from safeadmit_drake.systems.disturbance import Disturbance
@@ -178,6 +178,7 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
             "controllers",
             f"unknown controller {controller!r}; known: {sorted(CONTROLLER_BUILDERS)}",
         )
+    validate_common(scenario)  # before any system is built from the scenario
     builder = DiagramBuilder()
     if meshcat is None:
         plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))

@@ -280,6 +280,8 @@ def load_scenario(name, config_file=None, overrides=(), duration=None):
         scenario = apply_override(scenario, item)
     if duration is not None:
         scenario.duration = duration
+    if not scenario.controllers:
+        raise ScenarioError("controllers", "name at least one controller")
     return scenario
 
 

@@ -61,6 +61,14 @@ def test_run_writes_summary_series_and_figures(tmp_path, capsys):
         (["run", "paper-tracking", "--set", "force.amplitude=[3, 0]"], "proposed.stiff"),
         (["run", "paper-tracking", "--set", "desired_position=[0.3, 0.2]"], "desired_position"),
         (["run", "paper-tracking", "--duration", "-2"], "duration"),
+        (["run", "paper-tracking", "--set", "controllers=[]"], "controllers"),
+        (
+            ["run", "paper-tracking", "--set", "simulator.integration_scheme=rk9"],
+            "simulator.integration_scheme",
+        ),
+        (["run", "paper-tracking", "--set", "force.profile=table"], "force.times"),
+        (["run", "paper-tracking", "--set", "desired_position=[0.1]"], "desired_position"),
+        (["run", "paper-tracking", "--set", "disturbance.sample_rate=0"], "disturbance.sample_rate"),
     ],
 )
 def test_bad_input_exits_2_naming_the_field(argv, field, capsys, tmp_path):
