@@ -1,7 +1,8 @@
 """Time-varying asymmetric barrier-Lyapunov backstepping (ABLF baseline).
 
 Baseline (i) of the paper's comparison, Tee, Yan and Li, "Adaptive
-control of robot manipulators under constrained motion", ICRA 2010
+admittance control of a robot manipulator under task space constraint",
+ICRA 2010
 (``tee2010adaptive``). Only that paper's abstract could be read; the law
 below is RECONSTRUCTED (baselines.md §1) from the same authors' barrier
 Lyapunov functions (Tee, Ge and Tay, Automatica 2009; Tee, Ren and Ge,
