@@ -4,7 +4,7 @@ Baseline (i) of the paper's comparison, Tee, Yan and Li, "Adaptive
 admittance control of a robot manipulator under task space constraint",
 ICRA 2010
 (``tee2010adaptive``). Only that paper's abstract could be read; the law
-below is RECONSTRUCTED (baselines.md §1) from the same authors' barrier
+below is RECONSTRUCTED from the same authors' barrier
 Lyapunov functions (Tee, Ge and Tay, Automatica 2009; Tee, Ren and Ge,
 Automatica 2011, time-varying constraints), per task axis on ``ξ̈ = u``
 (eq.controlinput cancels the arm's dynamics):
@@ -30,7 +30,7 @@ torque and is omitted.
 The barrier gain grows as ``1/(k² - z₁²)``; a sampling jump or a
 disturbance could carry ``z₁`` past ``k``, where ``V₁`` is undefined. So
 ``z₁`` is clipped to ``(-clip k_a, clip k_b)`` before ``ζ`` is formed, and
-every clip is reported (baselines.md §1, pitfalls).
+every clip is reported.
 """
 
 import dataclasses

@@ -2,7 +2,7 @@
 
 Baseline (ii) of the paper's comparison, Meng and Lin, J. Syst. Eng.
 Electron. 35(2) 2024 (``meng2024adaptive``). No text of that paper was
-available; the law is RECONSTRUCTED (baselines.md §2) as the standard
+available; the law is RECONSTRUCTED as the standard
 Bechlioulis–Rovithakis prescribed-performance control (IEEE TAC 2008) with
 a backstepping step, per task axis on ``ξ̈ = u`` (eq.controlinput), for the
 tracking error ``e = ξ - ξ_r`` to the admittance reference:
@@ -21,7 +21,7 @@ stays finite, hence ``|e| < ρ``, while the disturbance ``d`` is dominated.
 
 ``atanh`` is singular at the funnel edge, so ``ξ_n`` is clipped to
 ``±clip`` (and ``e`` to ``±clip ρ``) before the law is formed, and every
-clip is reported (baselines.md §2, pitfalls).
+clip is reported.
 """
 
 import dataclasses

@@ -1,4 +1,4 @@
-"""C² soft clip that keeps a reference strictly inside a box (baselines.md §1, step 1).
+"""C² soft clip that keeps a reference strictly inside a box.
 
 Tee, Yan and Li (ICRA 2010) require the reference of the asymmetric-BLF
 controller to stay strictly inside the constrained task space, but their

@@ -10,7 +10,7 @@ class AblfController(BaselineController):
     """Time-varying asymmetric BLF backstepping (Tee, Yan and Li 2010, reconstructed).
 
     The plain admittance reference ``ξ_m`` is soft-clipped (C²) into
-    ``|ξ_r| < k_c(t) - margin`` (baselines.md §1, step 1), so the barrier
+    ``|ξ_r| < k_c(t) - margin``, so the barrier
     distances ``k_a, k_b`` stay above ``margin``; the law of
     :func:`~safeadmit_drake.laws.ablf.ablf_command` then keeps
     ``-k_a < ξ - ξ_r < k_b``, i.e. ``|ξ| < k_c``. ``z₁`` is clipped inside the

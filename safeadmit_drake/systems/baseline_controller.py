@@ -2,7 +2,7 @@
 
 The three baselines of the paper's comparison (invariance control, ABLF,
 PPC) stand behind the same ports as the proposed controller. Each
-integrates the plain admittance reference of baselines.md §0,
+integrates the plain admittance reference,
 
 ``M_a ë_m + D_a ė_m + K_a e_m = f_ext`` (eq.admittance with ``u_c = f_ext``),
 

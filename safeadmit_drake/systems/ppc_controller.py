@@ -14,7 +14,7 @@ class PpcController(BaselineController):
 
     Holds ``|ξ - ξ_r| < ρ(t)`` with the law of
     :func:`~safeadmit_drake.laws.ppc.ppc_command`. PPC certifies the box
-    only if ``|ξ_r| + ρ ≤ k_c`` (baselines.md §2), so the reference it is
+    only if ``|ξ_r| + ρ ≤ k_c``, so the reference it is
     fed decides whether it is a safety method at all:
 
     ``clipped`` (default)
