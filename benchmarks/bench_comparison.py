@@ -4,7 +4,8 @@ Runs every controller of the scenario (default ``paper-comparison``) once
 in this process and prints, per controller, the simulation wall time, the
 build + simulation time, the steps, the largest constraint value
 ``max_t,i |ξ_i| - k_ci`` (≤ 0 is safe) and the joint-torque total variation
-over the log samples with its ratio to the ``proposed`` run. Extra
+over every simulator step with its ratio to the ``proposed`` run (nan when
+that run's variation is zero). Extra
 arguments are ``--set`` style overrides, e.g. ``invariance.sample_period=1e-3``.
 
 Usage: python benchmarks/bench_comparison.py [--scenario NAME] [path=value ...]
