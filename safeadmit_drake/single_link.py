@@ -9,10 +9,9 @@ hardware's true values; the controller's model of them is
 :class:`safeadmit_drake.scenarios.HardwareConfig`.
 """
 
-from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
-from safeadmit_drake.arm import model_path
+from safeadmit_drake.arm import add_horizontal_arm
 
 INERTIA = 0.0023
 """``J_eq`` (kg m²), as in ``single_link_arm.urdf``."""
@@ -28,11 +27,8 @@ LINK_LENGTH = 0.1525
 
 
 def add_single_link_arm(plant):
-    """Add the single link to ``plant``, weld its base, zero gravity (horizontal plane)."""
-    (instance,) = Parser(plant).AddModels(model_path("single_link_arm.urdf"))
-    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", instance))
-    plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
-    return instance
+    """Add the single link to ``plant``, in the horizontal plane."""
+    return add_horizontal_arm(plant, "single_link_arm.urdf")
 
 
 def make_single_link_plant(time_step=0.0):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.arm import make_two_link_plant, model_path, two_link_inverse_kinematics
+from safeadmit_drake.arm import make_two_link_plant, model_path, two_link_inverse_kinematics, two_link_state
 from safeadmit_drake.task_space import TaskSpaceModel
 
 M1, M2, L1, L2 = 1.5, 1.0, 0.3, 0.3
@@ -45,3 +45,10 @@ def test_out_of_reach_and_missing_model_are_reported():
         two_link_inverse_kinematics([0.7, 0.0])
     with pytest.raises(FileNotFoundError, match="nope.urdf"):
         model_path("nope.urdf")
+
+
+def test_two_link_state_moves_the_tip_at_the_given_velocity():
+    x = two_link_state([0.12, 0.21], [0.3, -0.1])
+    state = TaskSpaceModel(make_two_link_plant()).evaluate(x)
+    np.testing.assert_allclose(state.position, [0.12, 0.21], atol=1e-14)
+    np.testing.assert_allclose(state.velocity, [0.3, -0.1], atol=1e-14)

@@ -1,9 +1,8 @@
 import numpy as np
 import pytest
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from safeadmit_drake.arm import make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.arm import make_two_link_plant, two_link_state
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
@@ -31,22 +30,11 @@ def _controller():
     )
 
 
-def _plant_state(xi, xi_dot):
-    plant = make_two_link_plant()
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, two_link_inverse_kinematics(xi))
-    frame, world = plant.GetFrameByName("end_effector"), plant.world_frame()
-    J = plant.CalcJacobianTranslationalVelocity(
-        context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
-    )[:2]
-    return np.r_[plant.GetPositions(context), np.linalg.solve(J, xi_dot)]
-
-
 def _fixed(controller, xi, xi_dot, f, E_m, t=0.0):
     context = controller.CreateDefaultContext()
     context.SetTime(t)
     context.SetContinuousState(E_m)
-    controller.GetInputPort("plant_state").FixValue(context, _plant_state(xi, xi_dot))
+    controller.GetInputPort("plant_state").FixValue(context, two_link_state(xi, xi_dot))
     controller.GetInputPort("interaction_force").FixValue(context, f)
     return context
 

@@ -1,9 +1,8 @@
 import numpy as np
 import pytest
-from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from safeadmit_drake.arm import make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.arm import make_two_link_plant, two_link_state
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.laws.ppc import performance_function
 from safeadmit_drake.scenarios import load_scenario
@@ -31,22 +30,11 @@ def _controller(reference="clipped"):
     )
 
 
-def _plant_state(xi, xi_dot):
-    plant = make_two_link_plant()
-    context = plant.CreateDefaultContext()
-    plant.SetPositions(context, two_link_inverse_kinematics(xi))
-    frame, world = plant.GetFrameByName("end_effector"), plant.world_frame()
-    J = plant.CalcJacobianTranslationalVelocity(
-        context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world
-    )[:2]
-    return np.r_[plant.GetPositions(context), np.linalg.solve(J, xi_dot)]
-
-
 def _fixed(controller, xi, E_m, t):
     context = controller.CreateDefaultContext()
     context.SetTime(t)
     context.SetContinuousState(E_m)
-    controller.GetInputPort("plant_state").FixValue(context, _plant_state(xi, np.zeros(2)))
+    controller.GetInputPort("plant_state").FixValue(context, two_link_state(xi, np.zeros(2)))
     controller.GetInputPort("interaction_force").FixValue(context, np.array([2.0, 0.0]))
     return context
 
