@@ -22,7 +22,7 @@ event, so the Simulator locates it in time; each is recorded as a
 """
 
 import dataclasses
-import functools
+import itertools
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -134,6 +134,14 @@ class SwitchedReferenceModel(LeafSystem):
         self._damping = np.array([compliant[1], stiff[1]], dtype=float)
         self._inv_mass = 1.0 / np.asarray(virtual_mass, dtype=float)
         self._B_a = np.vstack([np.zeros((m, m)), np.diag(self._inv_mass)])
+        # A_p of eq.refmodels for every mode vector p (2^m of them).
+        self._mode_matrices = {
+            mode: second_order_matrix(
+                np.where(np.array(mode) > 1.5, self._stiffness[1], self._stiffness[0]),
+                np.where(np.array(mode) > 1.5, self._damping[1], self._damping[0]),
+            )
+            for mode in itertools.product((1.0, 2.0), repeat=m)
+        }
         self._bound = bound
         self._envelope = float(envelope)
         self._epsilon = float(hysteresis)
@@ -182,18 +190,9 @@ class SwitchedReferenceModel(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        A = self._mode_matrix(tuple(context.get_discrete_state(0).get_value()))
+        A = self._mode_matrices[tuple(context.get_discrete_state(0).get_value())]
         f = self._force.Eval(context)
         derivatives.get_mutable_vector().SetFromVector(A @ x + self._B_a @ f)
-
-    @functools.lru_cache(maxsize=None)  # noqa: B019 (one matrix per mode vector, at most 2^m)
-    def _mode_matrix(self, mode):
-        """``A_p`` of eq.refmodels for the mode vector ``p``."""
-        stiff = np.asarray(mode) > 1.5
-        return second_order_matrix(
-            np.where(stiff, self._stiffness[1], self._stiffness[0]),
-            np.where(stiff, self._damping[1], self._damping[0]),
-        )
 
     def axis_terms(self, context, i):
         """Upper and lower ``(h, ḣ, γ)`` of axis ``i`` (see ``box_axis_terms``)."""
