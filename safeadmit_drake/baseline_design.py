@@ -28,11 +28,6 @@ def design_invariance(scenario):
     """Validate the ``invariance`` section; returns a :class:`BaselineDesign`."""
     bound = validate_common(scenario)
     cfg = scenario.invariance
-    _require(cfg.gamma < 0, "invariance.gamma", f"must be negative (a deceleration), got {cfg.gamma}")
-    for name in ("pull_back", "sample_period"):
-        value = getattr(cfg, name)
-        _require(value >= 0, f"invariance.{name}", f"must be nonnegative, got {value}")
-    _require(cfg.blend_band > 0, "invariance.blend_band", f"must be positive, got {cfg.blend_band}")
     _require_inner_box(scenario, bound, cfg.margin, "invariance.margin")
     return BaselineDesign(bound, 0.0)
 
@@ -41,10 +36,6 @@ def design_ablf(scenario):
     """Validate the ``ablf`` section; returns a :class:`BaselineDesign`."""
     bound = validate_common(scenario)
     cfg = scenario.ablf
-    for name in ("kappa1", "kappa2", "beta", "band"):
-        value = getattr(cfg, name)
-        _require(value > 0, f"ablf.{name}", f"must be positive, got {value}")
-    _require(0 < cfg.clip < 1, "ablf.clip", f"must lie in (0, 1), got {cfg.clip}")
     _require_inner_box(scenario, bound, cfg.margin, "ablf.margin")
     _require_inner_box(scenario, bound, cfg.margin + cfg.band, "ablf.band")
     return BaselineDesign(bound, float(cfg.margin))
@@ -54,17 +45,11 @@ def design_ppc(scenario):
     """Validate the ``ppc`` section; returns a :class:`BaselineDesign`."""
     bound = validate_common(scenario)
     cfg = scenario.ppc
-    _require(cfg.rho_final > 0, "ppc.rho_final", f"must be positive, got {cfg.rho_final}")
     _require(
         cfg.rho_initial >= cfg.rho_final,
         "ppc.rho_initial",
         f"must be at least ppc.rho_final ({cfg.rho_final}), got {cfg.rho_initial}",
     )
-    _require(cfg.decay_rate >= 0, "ppc.decay_rate", f"must be nonnegative, got {cfg.decay_rate}")
-    for name in ("k1", "k2", "band"):
-        value = getattr(cfg, name)
-        _require(value > 0, f"ppc.{name}", f"must be positive, got {value}")
-    _require(0 < cfg.clip < 1, "ppc.clip", f"must lie in (0, 1), got {cfg.clip}")
     _require(
         cfg.reference in PPC_REFERENCES,
         "ppc.reference",
@@ -83,8 +68,7 @@ def _require(condition, field, message):
 
 
 def _require_inner_box(scenario, bound, inset, field):
-    """``inset ≥ 0`` and ``ξ_d`` strictly inside the box shrunk by ``inset``."""
-    _require(inset >= 0, field, f"must be nonnegative, got {inset}")
+    """``ξ_d`` strictly inside the box shrunk by ``inset`` (``≥ 0`` by the field domains)."""
     room = bound.minimum() - inset - np.abs(np.asarray(scenario.desired_position, dtype=float))
     if np.any(room <= 0):
         i = int(np.argmin(room))

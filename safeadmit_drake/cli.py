@@ -35,6 +35,11 @@ def _parser():
         "--meshcat", action="store_true", help="show the arm and its safe box in Meshcat (prints the URL)"
     )
     run.add_argument("--record", default=None, metavar="FILE.html", help="save the Meshcat animation as HTML")
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="write into a folder that holds files no run wrote, removing its files",
+    )
     sweep = commands.add_parser("sweep", help="run a scenario over a grid of field values")
     sweep.add_argument("scenario", help="a name from `safeadmit list`")
     sweep.add_argument(
@@ -56,7 +61,12 @@ def _parser():
     )
     sweep.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
     sweep.add_argument("--duration", type=float, default=None, help="simulated seconds")
-    sweep.add_argument("--out", required=True, help="output folder (results.csv, results.parquet)")
+    sweep.add_argument(
+        "--out",
+        required=True,
+        help="output folder of this sweep (sweep.yaml, results.csv, results.parquet); "
+        "the same command resumes it, another sweep is refused there",
+    )
     sweep.add_argument(
         "--controller",
         dest="controllers",
@@ -65,33 +75,55 @@ def _parser():
         metavar="NAME",
         help="controller to run (repeatable; default the scenario's controllers)",
     )
-    sweep.add_argument("--workers", type=int, default=None, help="local processes (default: all cores)")
+    sweep.add_argument(
+        "--workers", type=int, default=None, help="local processes, 1 to the number of cores (default: all)"
+    )
     sweep.add_argument("--scheduler", default=None, metavar="ADDRESS", help="dask.distributed scheduler")
+    sweep.add_argument(
+        "--scheduler-timeout",
+        type=float,
+        default=10.0,
+        metavar="SECONDS",
+        help="give up when the scheduler cannot be reached or has no worker within SECONDS, "
+        "in (0, 600] (default 10)",
+    )
     return parser
 
 
 def _run(args):
+    """Run every controller of the scenario; 0 when all completed, else the failures' status."""
     from safeadmit_drake.diagrams import build_diagram
     from safeadmit_drake.reporting import RunWriter, format_table
+    from safeadmit_drake.results_folder import FolderLock
     from safeadmit_drake.simulate import simulate
 
     scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
-    if scenario.duration <= 0:
-        raise ScenarioError("duration", f"must be positive, got {scenario.duration}")
     for controller in scenario.controllers:
         build_diagram(scenario, controller)  # validates every controller before any run
-    meshcat = _start_meshcat(scenario, args)
-    writer = RunWriter(args.out or f"results/{scenario.name}", scenario)
-    for controller in scenario.controllers:
-        print(f"running {scenario.name}: {controller} ({scenario.duration:g} s) ...", flush=True)
-        writer.add(simulate(scenario, controller, meshcat=meshcat))
-        if args.record:
-            _save_recording(meshcat, args.record, controller, len(scenario.controllers))
-    writer.finish()
+    out = pathlib.Path(args.out or f"results/{scenario.name}")
+    with FolderLock(out):
+        writer = RunWriter(out, scenario, overwrite=args.overwrite)
+        meshcat = _start_meshcat(scenario, args)
+        failures = []
+        for controller in scenario.controllers:
+            print(f"running {scenario.name}: {controller} ({scenario.duration:g} s) ...", flush=True)
+            result = simulate(scenario, controller, meshcat=meshcat)
+            writer.add(result)
+            if result.failure is not None:
+                failures.append((controller, result.failure))
+            if args.record:
+                _save_recording(meshcat, args.record, controller, len(scenario.controllers))
+        writer.finish()
     print(format_table(list(writer.summary["runs"].items())), end="")
     print(f"wrote {writer.out}/summary.json")
+    for controller, failure in failures:
+        print(f"safeadmit: error: {controller} run failed: {failure}", file=sys.stderr)
     if args.meshcat and sys.stdin.isatty():
         input("Meshcat replays the run in the browser; press Enter to quit. ")
+    if not failures:
+        return 0
+    # A run stopped by a limit of the scenario is bad input; any other failure is the run's.
+    return 2 if all(failure.field for _, failure in failures) else 1
 
 
 def _start_meshcat(scenario, args):
@@ -118,7 +150,11 @@ def _save_recording(meshcat, record, controller, count):
 
 
 def _sweep(args):
-    from safeadmit_drake import sweep
+    """Run the sweep into its folder; 0 when every point finished, 1 when some failed.
+
+    SIGINT and SIGTERM stop it, with every worker, and give 130 and 143.
+    """
+    from safeadmit_drake import sweep, sweep_workers
 
     grid = {}
     for item in args.grid:
@@ -127,28 +163,40 @@ def _sweep(args):
             raise ScenarioError(path, "given twice in --grid")
         grid[path] = values
     base = load_scenario(args.scenario, args.config, args.overrides, args.duration)
-    if base.duration <= 0:
-        raise ScenarioError("duration", f"must be positive, got {base.duration}")
     controllers = args.controllers or base.controllers
     _check_controllers(base, controllers)
+    if args.scheduler and args.workers is not None:
+        raise ScenarioError("--workers", "counts local processes; leave it out with --scheduler")
+    if args.workers is not None:
+        sweep_workers.check_workers(args.workers)
+    sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
     points = sweep.grid_points(args.scenario, grid, controllers, args.overrides, args.config, args.duration)
     sweep.validate_points(points)
-    print(f"sweep {args.scenario}: {len(points)} points into {args.out}", flush=True)
-    start = time.perf_counter()
+    folder = sweep.open_sweep(points, args.out)
     try:
-        if args.scheduler:
-            with sweep.dask_executor(args.scheduler) as executor:
-                outcome = sweep.run_sweep(points, executor, args.out)
-        else:
-            with sweep.process_executor(args.workers) as executor:
-                outcome = sweep.run_sweep(points, executor, args.out)
-    except KeyboardInterrupt:
+        with sweep_workers.interrupt_on_signals(), folder:
+            finished = sum(folder.done(point.key) for point in points)
+            print(
+                f"sweep {args.scenario}: {len(points)} points into {args.out} ({finished} already done)",
+                flush=True,
+            )
+            if folder.repaired:
+                print(f"repaired {folder.csv_path}: cut off a partial last row ({folder.repaired} bytes)")
+            start = time.perf_counter()
+            if args.scheduler:
+                workers = sweep.dask_executor(args.scheduler, args.scheduler_timeout)
+            else:
+                workers = sweep.process_executor(args.workers)
+            with workers as executor:
+                outcome = sweep.run_sweep(points, executor, folder)
+    except sweep_workers.Interrupted as interruption:
+        finished = sum(folder.done(point.key) for point in points)
         print(
-            f"safeadmit: interrupted; finished points are in {args.out}/{sweep.CSV_NAME}, "
-            "run the same command to resume",
+            f"safeadmit: interrupted by {interruption.signal_name}; {finished} of {len(points)} points "
+            f"finished, in {folder.csv_path}; run the same command to resume",
             file=sys.stderr,
         )
-        return 130
+        return interruption.exit_status
     print(sweep.format_outcome(outcome, time.perf_counter() - start), end="")
     return 1 if outcome.failed else 0
 
@@ -174,11 +222,13 @@ def main(argv=None):
             return 0
         if args.command == "sweep":
             return _sweep(args)
-        _run(args)
-        return 0
+        return _run(args)
     except ScenarioError as error:
         print(f"safeadmit: error: {error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("safeadmit: interrupted; summary.json holds the runs that finished", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ from safeadmit_drake.laws.lyapunov import (
     common_lyapunov_function,
     is_common_lyapunov,
 )
+from safeadmit_drake.scenario_domains import check_scenario
 from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS
 from safeadmit_drake.systems.switched_reference_model import SWITCHING_LAWS
 
@@ -62,7 +63,8 @@ def task_bound(scenario):
 
 
 def validate_common(scenario):
-    """Checks every controller needs: sizes, horizon, admittance, force, numerics."""
+    """Checks every controller needs: field domains and limits, sizes, arm, force, box."""
+    check_scenario(scenario)
     m = len(scenario.desired_position)
     if scenario.arm not in ARM_TASK_AXES:
         raise ScenarioError("arm", f"expected one of {list(ARM_TASK_AXES)}, got {scenario.arm!r}")
@@ -74,18 +76,11 @@ def validate_common(scenario):
             "simulator.integration_scheme",
             f"expected one of {GetIntegrationSchemes()}, got {scenario.simulator.integration_scheme!r}",
         )
-    _require_positive("duration", [scenario.duration])
-    _require_positive("log_period", [scenario.log_period])
-    _require_positive("simulator.accuracy", [scenario.simulator.accuracy])
-    if scenario.witness_accuracy is not None:
-        _require_positive("witness_accuracy", [scenario.witness_accuracy])
-    _require_positive("simulator.max_step_size", [scenario.simulator.max_step_size])
     if scenario.elbow not in ("up", "down"):
         raise ScenarioError("elbow", f"expected 'up' or 'down', got {scenario.elbow!r}")
     adm = scenario.admittance
     for name in ("mass", "damping", "stiffness"):
         _require_size(f"admittance.{name}", getattr(adm, name), m)
-        _require_positive(f"admittance.{name}", getattr(adm, name))
     force = scenario.force
     if force.profile not in PROFILES:
         raise ScenarioError("force.profile", f"expected one of {list(PROFILES)}, got {force.profile!r}")
@@ -99,7 +94,6 @@ def validate_common(scenario):
             raise ScenarioError("force.values", f"expected {times.size} rows of {m} values")
     dist = scenario.disturbance
     _require_size("disturbance.gain", dist.gain, m)
-    _require_positive("disturbance.sample_rate", [dist.sample_rate])
     if dist.end <= dist.start:
         raise ScenarioError("disturbance.end", "must be after disturbance.start")
     if dist.hold not in ("first_order", "zero_order"):
@@ -120,16 +114,12 @@ def design_proposed(scenario):
             "proposed.switching_law",
             f"expected one of {list(SWITCHING_LAWS)}, got {cfg.switching_law!r}",
         )
-    _require_positive("proposed.hysteresis", [cfg.hysteresis])
     if cfg.gain_init not in GAIN_INITIALIZATIONS:
         raise ScenarioError(
             "proposed.gain_init",
             f"expected one of {list(GAIN_INITIALIZATIONS)}, got {cfg.gain_init!r}",
         )
     _require_size("proposed.adaptation_rate", cfg.adaptation_rate, m)
-    _require_positive("proposed.adaptation_rate", cfg.adaptation_rate)
-    if cfg.disturbance_bound < 0:
-        raise ScenarioError("proposed.disturbance_bound", "must be nonnegative")
 
     modes = []
     for name in ("compliant", "stiff"):
@@ -151,8 +141,6 @@ def design_proposed(scenario):
             raise ScenarioError("proposed.compliant", f"{error}; set proposed.envelope") from None
     else:
         envelope = float(cfg.envelope)
-        if envelope < 0:
-            raise ScenarioError("proposed.envelope", "must be nonnegative")
     shrunken_min = bound.minimum() - envelope
     if np.any(shrunken_min <= np.abs(scenario.desired_position)):
         raise ScenarioError(
@@ -198,8 +186,3 @@ def design_proposed(scenario):
 def _require_size(field, values, size):
     if len(values) != size:
         raise ScenarioError(field, f"expected {size} values (one per task axis), got {len(values)}")
-
-
-def _require_positive(field, values):
-    if not np.all(np.asarray(values, dtype=float) > 0):
-        raise ScenarioError(field, f"must be positive, got {list(values)}")

@@ -214,7 +214,7 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
         "disturbance": disturbance.get_output_port(),
         **parts.logged,
     }
-    loggers = {name: LogVectorOutput(port, builder, scenario.log_period) for name, port in logged.items()}
+    loggers = {name: LogVectorOutput(port, builder) for name, port in logged.items()}  # every step
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     diagram = builder.Build()

@@ -1,18 +1,33 @@
 """Performance and safety figures of a run (the ``summary.json`` contract).
 
-Error integrals use the trapezoidal rule on the logged samples over the
-whole horizon ``[0, T]``, with the Euclidean norm over task axes:
+Every figure is computed from the record of every simulator step
+(:attr:`~safeadmit_drake.simulate.SimulationResult.step_time`), so none
+depends on ``log_period``; only ``control_total_variation_logged`` uses the
+resampled series, to show what a sampled log would see.
 
-``ise = ∫‖e‖² dt``, ``iae = ∫‖e‖ dt``, ``itse = ∫ t‖e‖² dt``, ``itae = ∫ t‖e‖ dt``.
+**Safety.** ``max_constraint_value = max_{t,i} |ξ_i(t)| - k_ci(t)`` (eq.xbound,
+eq.constraints) of the actual end effector, and
+``max_reference_constraint_value`` the same for ``ξ_r`` against the shrunken
+bound ``k_ci(t) - D̄``, with the time of each maximum. Between two step ends
+``ξ(t)`` is the cubic Hermite interpolant of ``ξ`` and ``ξ̇`` at both ends,
+evaluated at :data:`PEAK_SUBDIVISIONS` - 1 interior points, so a peak
+inside a step is not missed; the figure is never below the step ends' own.
 
-The top-level integrals use ``e = ξ - ξ_d`` (the paper's ``e``,
-eq.erroradmittance); ``reference_tracking`` holds the same integrals for
-``e_a = ξ - ξ_r``, the error to the controller's own reference.
-Control figures use the joint torque ``τ``: ``rms_control = sqrt(mean_t ‖τ‖²)``
-on the log samples; ``control_total_variation = Σ_k ‖τ_{k+1} - τ_k‖₁`` over
-every simulator step (``control_total_variation_logged``: the same over the
-log samples, which aliases a control that chatters faster than the log).
+**Errors** (trapezoidal rule over ``[0, T]``, Euclidean norm over axes):
+``ise = ∫‖e‖² dt``, ``iae = ∫‖e‖ dt``, ``itse = ∫ t‖e‖² dt``,
+``itae = ∫ t‖e‖ dt`` of ``e = ξ - ξ_d`` (the paper's ``e``, eq.erroradmittance);
+``reference_tracking`` holds the same for ``e_a = ξ - ξ_r``.
+
+**Control.** ``rms_control = sqrt(∫‖τ‖² dt / T)`` of the joint torque ``τ``;
+``control_total_variation = Σ_k ‖τ_{k+1} - τ_k‖₁`` over every simulator step
+(``control_total_variation_logged``: the same over the resampled series,
+which aliases a control that chatters faster than ``log_period``).
+
+A run that failed, or any of whose figures is not finite, is reported with
+``status: failed`` and the reason, and its figures null: never as numbers.
 """
+
+import math
 
 import numpy as np
 
@@ -33,6 +48,9 @@ SCALAR_METRICS = (
 )
 """The scalar figures of a run's summary that tables and sweeps report."""
 
+PEAK_SUBDIVISIONS = 8
+"""Sub-intervals per simulator step at which the Hermite interpolant of ξ is evaluated."""
+
 
 def _trapezoid(y, t):
     return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t)))
@@ -50,9 +68,10 @@ def error_integrals(t, error):
     }
 
 
-def rms(signal):
-    """``sqrt(mean_t ‖signal(t)‖²)`` of an (N, k) array."""
-    return float(np.sqrt(np.mean(np.sum(np.asarray(signal) ** 2, axis=1))))
+def rms(t, signal):
+    """``sqrt(∫‖signal‖² dt / (t_N - t_0))`` of an (N, k) array over ``t`` (N,)."""
+    energy = _trapezoid(np.sum(np.asarray(signal, dtype=float) ** 2, axis=1), t)
+    return float(np.sqrt(energy / (t[-1] - t[0])))
 
 
 def total_variation(signal):
@@ -60,50 +79,116 @@ def total_variation(signal):
     return float(np.sum(np.abs(np.diff(np.asarray(signal), axis=0))))
 
 
+def hermite_positions(t, position, velocity, subdivisions=PEAK_SUBDIVISIONS):
+    """Times and positions at the step ends and at interior points of each step.
+
+    Between ``t_j`` and ``t_{j+1}`` the position is the cubic Hermite
+    interpolant of ``position`` and ``velocity`` (N, m) at both ends.
+
+    Returns
+    -------
+    times : ndarray (M,)
+    positions : ndarray (M, m)
+    """
+    t = np.asarray(t, dtype=float)
+    p, v = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
+    s = np.arange(1, subdivisions) / subdivisions
+    h00, h10 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s
+    h01, h11 = -2 * s**3 + 3 * s**2, s**3 - s**2
+    dt = np.diff(t)[:, None, None]
+    inner = (
+        h00[None, :, None] * p[:-1, None]
+        + h10[None, :, None] * dt * v[:-1, None]
+        + h01[None, :, None] * p[1:, None]
+        + h11[None, :, None] * dt * v[1:, None]
+    )
+    inner_t = t[:-1, None] + np.diff(t)[:, None] * s[None, :]
+    times = np.concatenate([t, inner_t.ravel()])
+    positions = np.concatenate([p, inner.reshape(-1, p.shape[1])])
+    return times, positions
+
+
+def peak_constraint_value(t, position, velocity, bound, margin=0.0):
+    """``max_{t,i} |ξ_i(t)| - (k_ci(t) - margin)`` and its time; ``≤ 0`` means inside.
+
+    ``ξ(t)`` between the samples is their Hermite interpolant
+    (:func:`hermite_positions`).
+    """
+    times, positions = hermite_positions(t, position, velocity)
+    k, _, _ = bound.evaluate(times)
+    h = np.max(np.abs(positions) - (k - margin), axis=1)
+    j = int(np.argmax(h))
+    return float(h[j]), float(times[j])
+
+
 def max_box_violation(t, position, bound, margin=0.0):
-    """``max_{t,i} |ξ_i(t)| - (k_ci(t) - margin)``; ``≤ 0`` means inside."""
+    """``max_{t,i} |ξ_i(t)| - (k_ci(t) - margin)`` over the samples alone."""
     k, _, _ = bound.evaluate(t)
     return float(np.max(np.abs(position) - (k - margin)))
 
 
 def summarize(result, scenario):
     """The per-controller entry of ``summary.json`` for one :class:`SimulationResult`."""
-    t = result.time
-    xi_d = np.asarray(scenario.desired_position, dtype=float)
-    m = xi_d.size
-    b = scenario.bound
-    bound = BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase)
-    E = result.signals["task_state"]
-    xi = E[:, :m] + xi_d
-    tau = result.signals["actuation"]
-    summary = {
-        "max_constraint_value": max_box_violation(t, xi, bound),
-        "max_reference_constraint_value": None,
-        "max_position": np.max(np.abs(xi), axis=0).tolist(),
+    common = {
+        "status": "completed",
         "mode_switches": len(result.switch_events),
         "switch_events": [event.to_dict() for event in result.switch_events],
-        **error_integrals(t, E[:, :m]),
-        "rms_control": rms(tau),
-        "control_total_variation": result.control_total_variation,
-        "control_total_variation_logged": total_variation(tau),
         "sim_time_s": result.sim_time_s,
         "wall_time_s": result.wall_time_s,
         "realtime_factor": result.realtime_factor,
         "num_steps": result.num_steps,
     }
-    if "reference_state" in result.signals:
-        E_r = result.signals["reference_state"]
+    if result.failure is not None:
+        return _failed(common, str(result.failure), result.failure.time, result.failure.field)
+    summary = {**_figures(result, scenario), **common}
+    for name in SCALAR_METRICS:
+        value = summary.get(name)
+        if value is not None and not math.isfinite(value):
+            return _failed(common, f"{name} is {value}", result.sim_time_s, None)
+    return summary
+
+
+def _failed(common, reason, time, field):
+    """A failed run's entry: the reason, and every figure null."""
+    nulls = {name: None for name in SCALAR_METRICS if name not in common}
+    return {**nulls, **common, "status": "failed", "failure": reason, "failure_time": time,
+            "failure_field": field}
+
+
+def _figures(result, scenario):
+    t = result.step_time
+    signals = result.step_signals
+    xi_d = np.asarray(scenario.desired_position, dtype=float)
+    m = xi_d.size
+    b = scenario.bound
+    bound = BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase)
+    E = signals["task_state"]
+    xi, xi_dot = E[:, :m] + xi_d, E[:, m : 2 * m]
+    tau = signals["actuation"]
+    value, when = peak_constraint_value(t, xi, xi_dot, bound)
+    _, dense = hermite_positions(t, xi, xi_dot)
+    summary = {
+        "max_constraint_value": value,
+        "max_constraint_time": when,
+        "max_reference_constraint_value": None,
+        "max_position": np.max(np.abs(dense), axis=0).tolist(),
+        **error_integrals(t, E[:, :m]),
+        "rms_control": rms(t, tau),
+        "control_total_variation": total_variation(tau),
+        "control_total_variation_logged": total_variation(result.signals["actuation"]),
+    }
+    if "reference_state" in signals:
+        E_r = signals["reference_state"]
         envelope = getattr(result.design, "envelope", 0.0)
-        summary["max_reference_constraint_value"] = max_box_violation(
-            t, E_r[:, :m] + xi_d, bound, margin=envelope
-        )
+        value, when = peak_constraint_value(t, E_r[:, :m] + xi_d, E_r[:, m : 2 * m], bound, envelope)
+        summary["max_reference_constraint_value"] = value
+        summary["max_reference_constraint_time"] = when
         summary["reference_envelope"] = envelope
         summary["reference_tracking"] = error_integrals(t, E[:, :m] - E_r[:, :m])
     if result.switch_events:
-        guards = [abs(event.guard) for event in result.switch_events]
-        summary["max_abs_guard_at_switch"] = float(np.max(guards))
-    if "clip_count" in result.signals:
+        summary["max_abs_guard_at_switch"] = float(max(abs(event.guard) for event in result.switch_events))
+    if "clip_count" in signals:
         # ABLF and PPC: simulator steps at which the barrier or funnel argument was clipped.
-        summary["clip_count"] = result.signals["clip_count"][-1].astype(int).tolist()
+        summary["clip_count"] = signals["clip_count"][-1].astype(int).tolist()
     summary.update(result.extra)
     return summary

@@ -13,6 +13,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.scenario_domains import check_scenario, field_hints
 
 
 @dataclasses.dataclass
@@ -191,7 +192,10 @@ class Scenario:
     witness isolation window, ``0.01 × witness_accuracy`` seconds (null: the
     integrator's accuracy); 1e-2 locates each mode switch to 1e-4 s, where
     ``|Φ|`` is below 5e-6 on ``paper-tracking``. ``log_period`` is the
-    sampling period of the logged signals.
+    sampling period of the saved time series and figures, resampled from
+    the record of every simulator step; no metric depends on it.
+    ``max_steps`` bounds the simulator steps of one run. The domain of
+    every numeric field is in :data:`safeadmit_drake.scenario_domains.FIELD_DOMAINS`.
     """
 
     name: str = "paper-tracking"
@@ -217,6 +221,7 @@ class Scenario:
     )
     log_period: float = 0.01
     witness_accuracy: typing.Optional[float] = 1e-2
+    max_steps: int = 1_000_000
 
 
 NAMED_SCENARIOS = {
@@ -282,6 +287,7 @@ def load_scenario(name, config_file=None, overrides=(), duration=None):
         scenario.duration = duration
     if not scenario.controllers:
         raise ScenarioError("controllers", "name at least one controller")
+    check_scenario(scenario)
     return scenario
 
 
@@ -300,7 +306,7 @@ def apply_override(scenario, item):
             raise ScenarioError(path, f"malformed value {text!r}") from None
         if typing.get_origin(hint) is list and not isinstance(value, list):
             raise ScenarioError(path, f"expected a list such as [1.0, 0.0], got {text!r}")
-        if _field_hints_of_type(hint) and not isinstance(value, dict):
+        if field_hints(hint) and not isinstance(value, dict):
             raise ScenarioError(path, f"expected a mapping of fields, got {text!r}")
     nested = value
     for key in reversed(path.split(".")):
@@ -314,24 +320,12 @@ def _field_type(scenario, path):
     walked = []
     for key in path.split("."):
         walked.append(key)
-        hints = _field_hints(node)
+        hints = field_hints(type(node))
         if key not in hints:
             raise ScenarioError(".".join(walked), "unknown field")
         hint = hints[key]
         node = getattr(node, key)
     return hint
-
-
-def _field_hints(node):
-    """Field name -> type of a dataclass or a Drake struct (``__fields__``)."""
-    return _field_hints_of_type(type(node))
-
-
-def _field_hints_of_type(cls):
-    if dataclasses.is_dataclass(cls):
-        return typing.get_type_hints(cls)
-    fields = getattr(cls, "__fields__", ())
-    return {field.name: field.type for field in fields}
 
 
 def _overlay(scenario, text, field):

@@ -1,6 +1,17 @@
-"""Run a scenario's closed loop in the Drake Simulator and collect the logs."""
+"""Run a scenario's closed loop in the Drake Simulator and collect its records.
+
+Every logged signal is recorded at the end of every simulator step (Drake's
+per-step publish), so the record, and every metric computed from it, is
+independent of ``log_period``, and logging adds no step to the
+integration. The saved series are that record resampled every
+``log_period`` (:func:`resample`). A run that cannot finish (its state or
+a signal turns non-finite, it exceeds ``max_steps``, or a system raises)
+ends with :attr:`SimulationResult.failure` set, never with numbers that
+look like a result.
+"""
 
 import dataclasses
+import math
 import time
 
 import numpy as np
@@ -9,34 +20,61 @@ from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
 
+PIECEWISE_CONSTANT_SIGNALS = frozenset({"mode", "clip_count"})
+"""Signals resampled by their last value rather than linearly."""
+
+
+@dataclasses.dataclass
+class RunFailure:
+    """Why a run stopped before its horizon.
+
+    ``field`` names the scenario field whose limit the run reached (as in
+    :class:`~safeadmit_drake.errors.ScenarioError`), or is None when the
+    run itself failed (a non-finite state, an exception of a system).
+    """
+
+    time: float
+    reason: str
+    field: str = None
+
+    def __str__(self):
+        where = f"{self.field}: " if self.field else ""
+        return f"{where}{self.reason} (at t = {self.time:.6g} s)"
+
 
 @dataclasses.dataclass
 class SimulationResult:
-    """Logged signals of one run.
+    """The records of one run.
 
-    ``signals[name]`` is an array ``(N, k)`` sampled at ``time`` (N,); names
-    are those the controller logs (``task_state``, ``actuation``, …) plus
-    ``interaction_force`` and ``disturbance``.
+    ``step_time`` (K,) and ``step_signals[name]`` (K, k) hold every signal at
+    every simulator step end; ``time`` (N,) and ``signals`` are the same
+    resampled every ``log_period``. Names are those the controller logs
+    (``task_state``, ``actuation``, …) plus ``interaction_force`` and
+    ``disturbance``. ``sim_time_s`` is the time reached: the horizon, or
+    ``failure.time``.
     """
 
     controller: str
     time: np.ndarray
     signals: dict
+    step_time: np.ndarray
+    step_signals: dict
     switch_events: list
     wall_time_s: float
     sim_time_s: float
     num_steps: int
     design: object = None
     extra: dict = dataclasses.field(default_factory=dict)
-    control_total_variation: float = None
+    failure: RunFailure = None
 
     @property
     def realtime_factor(self):
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
 
     def save_npz(self, path):
-        """Write ``time`` and every signal to a compressed ``.npz`` file."""
-        np.savez_compressed(path, time=self.time, **self.signals)
+        """Write ``time`` and every resampled signal to a compressed ``.npz`` file."""
+        with open(path, "wb") as stream:
+            np.savez_compressed(stream, time=self.time, **self.signals)
 
 
 def simulate(scenario, controller="proposed", meshcat=None):
@@ -45,9 +83,16 @@ def simulate(scenario, controller="proposed", meshcat=None):
     The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``).
     The context accuracy, which sets Drake's witness isolation window to
     ``0.01 × accuracy`` seconds, is ``scenario.witness_accuracy``, or the
-    integrator's accuracy when that is null. With a ``meshcat``, the arm and its safe box are drawn in
-    it while the run goes, and the run is published to it as an animation
+    integrator's accuracy when that is null. With a ``meshcat``, the arm and
+    its safe box are drawn in it while the run goes, and the run is
+    published to it as an animation
     (:func:`safeadmit_drake.visualization.save_static_html` saves it).
+
+    Raises
+    ------
+    ScenarioError
+        From the design, before anything is simulated. A run that fails
+        after it started returns with ``failure`` set instead.
     """
     diagram, handles = build_diagram(scenario, controller, meshcat=meshcat)
     simulator = Simulator(diagram)
@@ -56,64 +101,112 @@ def simulate(scenario, controller="proposed", meshcat=None):
     context.SetAccuracy(scenario.witness_accuracy or scenario.simulator.accuracy)
     if handles.view is not None:
         handles.view.start_recording()
-    variation = _StepVariation(handles.controller.logged["actuation"])
-    simulator.set_monitor(variation)
+    guard = _RunGuard(diagram, scenario.max_steps)
+    simulator.set_monitor(guard)
+    failure = None
     start = time.perf_counter()
-    simulator.Initialize()
-    simulator.AdvanceTo(scenario.duration)
+    try:
+        simulator.Initialize()
+        simulator.AdvanceTo(scenario.duration)
+    except Exception as error:  # noqa: BLE001 - any failure of a system ends the run as failed
+        failure = RunFailure(context.get_time(), f"{type(error).__name__}: {_first_line(error)}")
     wall = time.perf_counter() - start
+    failure = guard.failure or failure
     if handles.view is not None:
         handles.view.publish_recording()
 
-    signals = {}
-    times = None
+    step_time, step_signals = None, {}
     for name, logger in handles.loggers.items():
         log = logger.FindLog(context)
-        if times is None:
-            times = log.sample_times().copy()
-        signals[name] = log.data().T.copy()
+        step_time = log.sample_times().copy()
+        step_signals[name] = log.data().T.copy()
+    if failure is None:
+        failure = _non_finite_signal(step_time, step_signals)
+    reached = context.get_time() if failure is None else failure.time
+    log_time, signals = resample(step_time, step_signals, scenario.log_period, reached)
 
     events = []
     reference = handles.controller.systems.get("reference")
     if reference is not None and hasattr(reference, "switch_events"):
         events = reference.switch_events(reference.GetMyContextFromRoot(context))
+    extra = handles.controller.systems.get("extra")
     return SimulationResult(
         controller=controller,
-        time=times,
+        time=log_time,
         signals=signals,
+        step_time=step_time,
+        step_signals=step_signals,
         switch_events=events,
         wall_time_s=wall,
-        sim_time_s=scenario.duration,
+        sim_time_s=reached,
         num_steps=simulator.get_num_steps_taken(),
         design=handles.controller.systems.get("design"),
-        extra=_extra(handles, context),
-        control_total_variation=variation.total,
+        extra=extra(log_time, signals) if extra is not None and failure is None else {},
+        failure=failure,
     )
 
 
-class _StepVariation:
-    """Simulator monitor: ``Σ ‖τ_{k+1} - τ_k‖₁`` of an output over every simulator step.
+class _RunGuard:
+    """Simulator monitor: stop a run whose state turns non-finite or that exceeds ``max_steps``."""
 
-    Unlike a sum over the log samples, it does not alias a control that
-    chatters faster than the log. The value it evaluates at a step's end is
-    the one the next step's first stage reuses from the cache.
-    """
-
-    def __init__(self, port):
-        self._port = port
-        self._system = port.get_system()
-        self._last = None
-        self.total = 0.0
+    def __init__(self, diagram, max_steps):
+        self._diagram = diagram
+        self._max_steps = max_steps
+        self._calls = 0
+        self.failure = None
 
     def __call__(self, root_context):
-        value = self._port.Eval(self._system.GetMyContextFromRoot(root_context))
-        if self._last is not None:
-            self.total += float(np.sum(np.abs(value - self._last)))
-        self._last = value
-        return EventStatus.Succeeded()
+        self._calls += 1  # once at Initialize, then once per step
+        if self._calls > self._max_steps + 1:
+            self.failure = RunFailure(
+                root_context.get_time(),
+                f"the run took more than {self._max_steps} simulator steps; raise max_steps, "
+                "or make the scenario less stiff",
+                field="max_steps",
+            )
+        elif not np.all(np.isfinite(root_context.get_continuous_state_vector().CopyToVector())):
+            self.failure = RunFailure(root_context.get_time(), "the continuous state became non-finite")
+        else:
+            return EventStatus.Succeeded()
+        return EventStatus.ReachedTermination(self._diagram, self.failure.reason)
 
 
-def _extra(handles, context):
-    """Controller-specific figures: ``systems["extra"](root_context) -> dict``, if provided."""
-    extra = handles.controller.systems.get("extra")
-    return extra(context) if extra is not None else {}
+def _non_finite_signal(step_time, step_signals):
+    """A :class:`RunFailure` at the first step where a recorded signal is not finite, or None."""
+    first, name = math.inf, None
+    for signal, values in step_signals.items():
+        bad = ~np.all(np.isfinite(values), axis=1)
+        if bad.any() and step_time[np.argmax(bad)] < first:
+            first, name = float(step_time[np.argmax(bad)]), signal
+    if name is None:
+        return None
+    return RunFailure(first, f"the signal {name} became non-finite")
+
+
+def resample(step_time, step_signals, period, horizon):
+    """The per-step record at ``0, period, 2 period, …`` and ``horizon``.
+
+    Linear between step ends, except :data:`PIECEWISE_CONSTANT_SIGNALS`,
+    which take the last value recorded at or before each time.
+    """
+    count = int(math.floor(horizon / period + 1e-9))
+    grid = np.arange(count + 1) * period
+    if horizon - grid[-1] > 1e-9 * max(1.0, horizon):
+        grid = np.append(grid, horizon)
+    # Step ends are increasing; keep the last record of a repeated time.
+    keep = np.append(np.diff(step_time) > 0, True)
+    t = step_time[keep]
+    last = np.clip(np.searchsorted(t, grid, side="right") - 1, 0, t.size - 1)
+    signals = {}
+    for name, values in step_signals.items():
+        values = values[keep]
+        if name in PIECEWISE_CONSTANT_SIGNALS:
+            signals[name] = values[last]
+        else:
+            signals[name] = np.column_stack([np.interp(grid, t, column) for column in values.T])
+    return grid, signals
+
+
+def _first_line(error):
+    lines = str(error).strip().splitlines()
+    return lines[0] if lines else "no message"

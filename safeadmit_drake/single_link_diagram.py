@@ -77,21 +77,6 @@ def validate_hardware(scenario):
     """
     validate_common(scenario)
     hw = scenario.hardware
-    for name in (
-        "inertia",
-        "torque_constant",
-        "link_length",
-        "voltage_limit",
-        "control_rate",
-        "observer_gain",
-    ):
-        if not getattr(hw, name) > 0:
-            raise ScenarioError(f"hardware.{name}", f"must be positive, got {getattr(hw, name)}")
-    for name in ("damping", "tachometer_noise"):
-        if getattr(hw, name) < 0:
-            raise ScenarioError(f"hardware.{name}", f"must be nonnegative, got {getattr(hw, name)}")
-    if hw.encoder_counts < 1:
-        raise ScenarioError("hardware.encoder_counts", f"must be at least 1, got {hw.encoder_counts}")
     if hw.observer_gain >= hw.control_rate:
         raise ScenarioError(
             "hardware.observer_gain",
@@ -246,7 +231,8 @@ def build_single_link_diagram(scenario, controller="proposed"):
     diagram : Diagram
     handles : DiagramHandles
         ``handles.controller.systems`` also holds the ``observer`` and an
-        ``extra(root_context) -> dict`` giving :func:`hardware_summary`.
+        ``extra(log_time, log_signals) -> dict`` giving :func:`hardware_summary` of the
+        series resampled every ``log_period``.
     """
     hw = validate_hardware(scenario)
     if controller not in SINGLE_LINK_CONTROLLER_BUILDERS:
@@ -321,18 +307,17 @@ def build_single_link_diagram(scenario, controller="proposed"):
         "measured_angle": encoder.GetOutputPort("measured_angle"),
         "measured_velocity": tachometer.GetOutputPort("measured_velocity"),
     }
-    loggers = {name: LogVectorOutput(port, builder, scenario.log_period) for name, port in logged.items()}
+    loggers = {name: LogVectorOutput(port, builder) for name, port in logged.items()}  # every step
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}")
 
-    def extra(root_context):
-        f = loggers["interaction_force"].FindLog(root_context)
-        f_hat = loggers["force_estimate"].FindLog(root_context)
+    def extra(log_time, log_signals):
         core = parts.systems.get("controller")
         steps = core.step_times() if hasattr(core, "step_times") else []
-        return hardware_summary(f.sample_times(), f.data().T, f_hat.data().T, steps, period)
+        force, estimate = log_signals["interaction_force"], log_signals["force_estimate"]
+        return hardware_summary(log_time, force, estimate, steps, period)
 
     parts.systems.update(observer=observer, encoder=encoder, tachometer=tachometer, extra=extra)
     return diagram, DiagramHandles(plant, parts, loggers, q0)

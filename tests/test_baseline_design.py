@@ -50,10 +50,9 @@ def test_builders_log_the_common_ports(controller):
     ],
 )
 def test_invalid_baseline_settings_name_the_field(override, field):
-    scenario = load_scenario("paper-comparison-tight", overrides=[override])
     controller = field.split(".")[0]
-    with pytest.raises(ScenarioError) as error:
-        build_diagram(scenario, controller)
+    with pytest.raises(ScenarioError) as error:  # from the field domains, or from the design
+        build_diagram(load_scenario("paper-comparison-tight", overrides=[override]), controller)
     assert error.value.field == field
 
 

@@ -57,7 +57,10 @@ def test_run_writes_summary_series_and_figures(tmp_path, capsys):
         (["run", "paper-trekking"], "scenario"),
         (["run", "paper-tracking", "--set", "force.amplitud=1"], "force.amplitud"),
         (["run", "paper-tracking", "--set", "duration=abc"], "duration"),
-        (["run", "paper-tracking", "--set", "proposed.stiff.stiffness=[-40, 40]"], "proposed.stiff"),
+        (
+            ["run", "paper-tracking", "--set", "proposed.stiff.stiffness=[-40, 40]"],
+            "proposed.stiff.stiffness",
+        ),
         (["run", "paper-tracking", "--set", "force.amplitude=[3, 0]"], "proposed.stiff"),
         (["run", "paper-tracking", "--set", "desired_position=[0.3, 0.2]"], "desired_position"),
         (["run", "paper-tracking", "--duration", "-2"], "duration"),

@@ -27,8 +27,8 @@ def test_sdp_lyapunov_function_is_used_on_request():
 @pytest.mark.parametrize(
     "overrides, field, message",
     [
-        (["proposed.stiff.stiffness=[-40, 40]"], "proposed.stiff", "not Hurwitz"),
-        (["proposed.compliant.damping=[0, 15]"], "proposed.compliant", "not Hurwitz"),
+        (["proposed.stiff.stiffness=[-40, 40]"], "proposed.stiff.stiffness", r"in \(0, 1e\+06\]"),
+        (["proposed.compliant.damping=[0, 15]"], "proposed.compliant.damping", r"in \(0, 1e\+06\]"),
         (["proposed.stiff.stiffness=[25, 25]"], "proposed.stiff", "A_2 condition"),
         (["force.amplitude=[3, 0]"], "proposed.stiff", "A_2 condition"),
         (["desired_position=[0.3, 0.2]"], "desired_position", "outside the safe set"),
@@ -36,19 +36,20 @@ def test_sdp_lyapunov_function_is_used_on_request():
         (["proposed.envelope=0.3"], "desired_position", "shrunken"),
         (["proposed.switching_law=sometimes"], "proposed.switching_law", "expected one of"),
         (["proposed.gain_init=random"], "proposed.gain_init", "expected one of"),
-        (["proposed.hysteresis=0"], "proposed.hysteresis", "positive"),
+        (["proposed.hysteresis=0"], "proposed.hysteresis", r"in \(0, 1000\], got 0"),
         (["proposed.lyapunov=guess"], "proposed.lyapunov", "paper or sdp"),
         (["proposed.adaptation_rate=[10]"], "proposed.adaptation_rate", "expected 2 values"),
         (["proposed.compliant.damping=[3, 3]"], "proposed.compliant", "real distinct poles"),
         (["bound.offset=[0.005, 0.35]"], "bound", "positive"),
         (["force.profile=bumpy"], "force.profile", "expected one of"),
         (["disturbance.hold=cubic"], "disturbance.hold", "first_order"),
-        (["duration=-1"], "duration", "positive"),
-        (["simulator.accuracy=0"], "simulator.accuracy", "positive"),
-        (["admittance.mass=[0, 1]"], "admittance.mass", "positive"),
+        (["duration=-1"], "duration", r"in \(0, 3600\] s, got -1"),
+        (["simulator.accuracy=0"], "simulator.accuracy", r"in \[1e-12, 1\], got 0"),
+        (["admittance.mass=[0, 1]"], "admittance.mass", r"in \(0, 1e\+06\], got 0"),
     ],
 )
 def test_invalid_designs_name_the_field(overrides, field, message):
+    # Field domains raise from load_scenario, semantic checks from the design.
     with pytest.raises(ScenarioError, match=message) as info:
         _design(*overrides)
     assert info.value.field == field

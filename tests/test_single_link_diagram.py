@@ -123,12 +123,13 @@ def test_force_feedback_selects_the_controllers_force(feedback):
         ("desired_position=[0.0, 0.1]", "desired_position"),
         ("arm=three-link", "arm"),
         ("proposed.stiff.stiffness=[5.0]", "proposed.stiff"),
+        ("hardware.control_rate=.nan", "hardware.control_rate"),
+        ("hardware.noise_seed=-1", "hardware.noise_seed"),
     ],
 )
 def test_bad_hardware_input_names_the_field(override, field):
-    scenario = load_scenario("hardware-single-link", overrides=[override])
-    with pytest.raises(ScenarioError) as error:
-        build_diagram(scenario)
+    with pytest.raises(ScenarioError) as error:  # from the field domains, or from the design
+        build_diagram(load_scenario("hardware-single-link", overrides=[override]))
     assert error.value.field == field
 
 
