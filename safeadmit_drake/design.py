@@ -6,7 +6,6 @@ Every check names the scenario field at fault (:class:`ScenarioError`).
 import dataclasses
 
 import numpy as np
-from pydrake.systems.analysis import GetIntegrationSchemes
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.adaptive import per_axis_lyapunov
@@ -29,6 +28,22 @@ from safeadmit_drake.laws.lyapunov import (
 from safeadmit_drake.scenario_domains import check_scenario
 from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS
 from safeadmit_drake.systems.switched_reference_model import SWITCHING_LAWS
+
+INTEGRATION_SCHEMES = (
+    "runge_kutta2",
+    "runge_kutta3",
+    "runge_kutta5",
+    "bogacki_shampine3",
+    "explicit_euler",
+    "semi_explicit_euler",
+    "implicit_euler",
+    "radau1",
+    "radau3",
+)
+"""Drake's integration schemes that reproduce the closed loop. Left out: ``cenic``, which needs
+a SceneGraph with contact, and ``velocity_implicit_euler``, under which the arm does not
+respond to the interaction force (max h -0.14 m, ISE 1e-6 where every other scheme gives
+4.5e-4 on the first 11 s of ``paper-tracking``)."""
 
 ARM_TASK_AXES = {"two-link": 2, "single-link": 1}
 """Task axes of each arm a scenario can name: the two-link arm's tip (x, y),
@@ -71,10 +86,10 @@ def validate_common(scenario):
     axes = ARM_TASK_AXES[scenario.arm]
     if m != axes:
         raise ScenarioError("desired_position", f"the {scenario.arm} arm has {axes} task axes, got {m}")
-    if scenario.simulator.integration_scheme not in GetIntegrationSchemes():
+    if scenario.simulator.integration_scheme not in INTEGRATION_SCHEMES:
         raise ScenarioError(
             "simulator.integration_scheme",
-            f"expected one of {GetIntegrationSchemes()}, got {scenario.simulator.integration_scheme!r}",
+            f"expected one of {list(INTEGRATION_SCHEMES)}, got {scenario.simulator.integration_scheme!r}",
         )
     if scenario.elbow not in ("up", "down"):
         raise ScenarioError("elbow", f"expected 'up' or 'down', got {scenario.elbow!r}")

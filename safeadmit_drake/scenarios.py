@@ -295,8 +295,8 @@ def apply_override(scenario, item):
     """Apply one ``path.to.field=value`` string (value parsed as YAML)."""
     path, sep, text = item.partition("=")
     if not sep or not path:
-        raise ScenarioError(item, "expected path.to.field=value")
-    hint = _field_type(scenario, path)
+        raise ScenarioError("--set", f"expected path.to.field=value, got {item!r}")
+    hint = field_type(scenario, path)
     if hint is str:
         value = text
     else:
@@ -314,7 +314,7 @@ def apply_override(scenario, item):
     return _overlay(scenario, yaml.safe_dump(nested), path)
 
 
-def _field_type(scenario, path):
+def field_type(scenario, path):
     """The declared type of the field at ``path``; raises if there is none."""
     node, hint = scenario, None
     walked = []

@@ -50,7 +50,8 @@ def test_overrides_set_the_named_field_and_keep_the_rest(override, path, value):
         ("force.amplitude=abc", "force.amplitude", "expected a list"),
         ("force.amplitude=[1,", "force.amplitude", "malformed"),
         ("proposed.stiff=1", "proposed.stiff", "mapping"),
-        ("no_equals_sign", "no_equals_sign", "path.to.field=value"),
+        ("no_equals_sign", "--set", "path.to.field=value, got 'no_equals_sign'"),
+        ("=1", "--set", "path.to.field=value, got '=1'"),
     ],
 )
 def test_bad_overrides_name_the_field(override, field, message):

@@ -1,0 +1,252 @@
+"""Property-based tests of the scenario schema and the command line (Hypothesis).
+
+Every generated ``safeadmit run`` either completes with finite figures in a
+strict-JSON summary, or exits 2 with one message that names a field; never
+a traceback, a hang or a non-finite figure reported as a result. Each case
+is bounded in time: short horizons, and at most :data:`STEP_BUDGET` steps.
+The cases the search found are kept as regular tests in :data:`FOUND`.
+
+``SAFEADMIT_FUZZ_EXAMPLES`` sets the number of generated cases (default 60,
+drawn deterministically so that CI is reproducible);
+``SAFEADMIT_FUZZ_RANDOM=1`` draws them afresh.
+"""
+
+import contextlib
+import io
+import json
+import math
+import os
+import re
+import time
+
+import pytest
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from safeadmit_drake.cli import main
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.metrics import SCALAR_METRICS
+from safeadmit_drake.scenario_domains import FIELD_DOMAINS
+from safeadmit_drake.scenarios import Scenario, field_type, scenario_names
+
+STEP_BUDGET = 4000
+"""``max_steps`` of every generated run, so that none takes more than a few seconds."""
+
+CASE_TIME_LIMIT = 60.0
+"""Wall seconds any one case may take."""
+
+EXAMPLES = int(os.environ.get("SAFEADMIT_FUZZ_EXAMPLES", "60"))
+RANDOM = os.environ.get("SAFEADMIT_FUZZ_RANDOM") == "1"
+
+CHOICES = {
+    "arm": ["two-link", "single-link"],
+    "elbow": ["up", "down"],
+    "force.profile": ["paper-smooth", "paper-literal", "table"],
+    "disturbance.hold": ["first_order", "zero_order"],
+    "proposed.switching_law": ["hysteresis", "literal", "off"],
+    "proposed.gain_init": ["nominal", "zero"],
+    "proposed.lyapunov": ["paper", "sdp"],
+    "ppc.reference": ["clipped", "raw"],
+    "hardware.force_feedback": ["estimate", "true"],
+    "simulator.integration_scheme": ["runge_kutta3", "runge_kutta2", "radau3", "implicit_euler", "cenic"],
+}
+FLAGS = [
+    "disturbance.enabled",
+    "invariance.blended",
+    "simulator.use_error_control",
+    "simulator.publish_every_time_step",
+]
+GARBAGE = st.sampled_from(["abc", "[1, 2", "{a: 1}", "[]", "true", "''", "~", "[[1], [2]]", "-"])
+
+EDGES = [math.nan, math.inf, -math.inf, 0.0, -0.0, -1.0, 1e300, -1e300, 1e-300, 1e12]
+"""Values at and beyond the domains' edges."""
+
+KEEP_SHORT = {"duration": 12.0, "max_steps": STEP_BUDGET, "simulator.target_realtime_rate": 0.0}
+"""In-domain values of these fields are drawn at most this large (0: only 0 or above 100), so that a
+case stays bounded in time."""
+
+
+def _yaml(value):
+    if isinstance(value, float):
+        if math.isnan(value):
+            return ".nan"
+        if math.isinf(value):
+            return ".inf" if value > 0 else "-.inf"
+    return json.dumps(value)
+
+
+def _in_domain(path):
+    domain = FIELD_DOMAINS[path]
+    low, high = max(domain.low, -1e3), min(domain.high, 1e3)
+    if path in KEEP_SHORT:
+        high = KEEP_SHORT[path] or 1e3
+        low = 100.0 if path == "simulator.target_realtime_rate" else low
+    if domain.integer:
+        return st.integers(int(max(low, 0)), int(max(high, low)))
+    if low == high:
+        return st.just(low)
+    exclude_min = domain.low_open and low == domain.low
+    exclude_max = domain.high_open and high == domain.high
+    return st.floats(low, high, exclude_min=exclude_min, exclude_max=exclude_max)
+
+
+def _number(path):
+    return st.one_of(_in_domain(path), st.sampled_from(EDGES), st.integers(-10, 10))
+
+
+def _numeric_value(path):
+    default = _default(path)
+    element = _number(path)
+    if isinstance(default, list):
+        if default and isinstance(default[0], list) or path == "force.values":
+            return st.lists(st.lists(element, min_size=0, max_size=3), min_size=0, max_size=3)
+        return st.lists(element, min_size=0, max_size=3)
+    return element
+
+
+def _default(path):
+    node = Scenario()
+    for key in path.split("."):
+        node = getattr(node, key)
+    return node
+
+
+@st.composite
+def overrides(draw):
+    """One ``path=value`` string: a numeric field, a choice, a flag, a list of controllers or junk."""
+    kind = draw(st.sampled_from(["numeric"] * 6 + ["choice", "flag", "controllers", "unknown", "garbage"]))
+    if kind == "numeric":
+        path = draw(st.sampled_from(sorted(FIELD_DOMAINS)))
+        value = draw(st.one_of(_numeric_value(path).map(_yaml), GARBAGE))
+    elif kind == "choice":
+        path = draw(st.sampled_from(sorted(CHOICES)))
+        value = draw(st.one_of(st.sampled_from(CHOICES[path]), st.text("abcxyz-_", max_size=6)))
+    elif kind == "flag":
+        path = draw(st.sampled_from(FLAGS))
+        value = draw(st.sampled_from(["true", "false", "1", "yes", "maybe"]))
+    elif kind == "controllers":
+        path = "controllers"
+        names = st.sampled_from(["proposed", "invariance", "ablf", "ppc", "pid"])
+        value = _yaml(draw(st.lists(names, max_size=3, unique=True)))
+    elif kind == "unknown":
+        path = draw(st.sampled_from(["foo", "proposed.foo", "bound.offset.x", "simulator.bar", ""]))
+        value = "1"
+    else:
+        path = draw(st.sampled_from(sorted(FIELD_DOMAINS) + sorted(CHOICES)))
+        value = draw(GARBAGE)
+    return f"{path}={value}"
+
+
+@st.composite
+def run_arguments(draw):
+    """``run`` arguments: a named scenario, a short horizon and one to four overrides."""
+    scenario = draw(st.sampled_from(scenario_names()))
+    duration = draw(st.sampled_from(["0.5", "1", "2", "10.5", "11"]))
+    argv = ["run", scenario, "--duration", duration, "--set", f"max_steps={STEP_BUDGET}"]
+    for item in draw(st.lists(overrides(), min_size=1, max_size=4)):
+        argv += ["--set", item]
+    return argv
+
+
+OPTIONS = {"scenario", "controllers", "--out", "--config", "--workers", "--scheduler", "--grid"}
+"""Names a message may start with besides a field path."""
+
+
+def _names_a_field(message, argv):
+    """Whether ``message`` (after ``safeadmit: error: ``) starts with a field, given or of the schema."""
+    field = message.split(": ", 1)[0]
+    if field.endswith(" run failed"):  # "proposed run failed: max_steps: ..."
+        field = message.split(": ", 2)[1]
+    given = {item.split("=", 1)[0] for item in argv}
+    if field in OPTIONS or field in given:
+        return True
+    try:
+        field_type(Scenario(), field)
+    except ScenarioError:
+        return False
+    return True
+
+
+def check_run(argv, out):
+    """Run ``safeadmit``; assert it finished with finite figures, or exited 2 naming a field."""
+    stdout, stderr = io.StringIO(), io.StringIO()
+    start = time.perf_counter()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        try:
+            status = main([*argv, "--out", str(out)])
+        except SystemExit as exit:  # argparse
+            status = exit.code
+    elapsed = time.perf_counter() - start
+    err = stderr.getvalue()
+    assert elapsed < CASE_TIME_LIMIT, f"{argv} took {elapsed:.1f} s"
+    assert "Traceback" not in err, err
+    if status == 0:
+        if argv[:1] == ["run"]:
+            _assert_finite_summary(out / "summary.json", argv)
+        return status
+    assert status == 2, f"{argv} exited {status}: {err}"
+    lines = err.strip().splitlines()
+    if re.match(r"safeadmit( \w+)?: error: ", lines[-1]) and lines[0].startswith("usage:"):
+        return status  # argparse: the usage, then the option at fault
+    assert lines and all(line.startswith("safeadmit: error: ") for line in lines), err
+    assert all(_names_a_field(line[len("safeadmit: error: ") :], argv) for line in lines), err
+    return status
+
+
+def _assert_finite_summary(path, argv):
+    summary = json.loads(path.read_text(), parse_constant=_refuse)
+    for name, run in summary["runs"].items():
+        assert run["status"] == "completed", (argv, name, run.get("failure"))
+        assert run["max_constraint_value"] is not None
+        for metric in SCALAR_METRICS:
+            value = run[metric]
+            assert value is None or math.isfinite(value), (argv, name, metric, value)
+
+
+def _refuse(token):
+    raise AssertionError(f"non-standard JSON token {token}")
+
+
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    deadline=None,
+    derandomize=not RANDOM,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
+)
+
+
+@FUZZ
+@given(argv=run_arguments())
+def test_generated_scenarios_complete_or_name_a_field(argv, tmp_path_factory):
+    event(f"exit {check_run(argv, tmp_path_factory.mktemp('fuzz'))}")
+
+
+TOKENS = [
+    "run", "list", "sweep", "paper-tracking", "hardware-single-link", "paper-trekking", "--set", "--duration",
+    "--config", "--grid", "--workers", "--controller", "--overwrite", "nan", "-1", "1", "0.5", "inf", "x",
+    "=", "duration=1", "proposed.hysteresis=1e-3,2e-3", "--help-me",
+]  # fmt: skip
+
+
+@FUZZ
+@given(argv=st.lists(st.sampled_from(TOKENS), min_size=0, max_size=6))
+def test_generated_argument_lists_never_raise(argv, tmp_path_factory):
+    if "sweep" in argv or (argv[:1] == ["run"] and "--duration" not in argv):
+        argv = [*argv, "--duration", "0.5"]  # keep any run that starts short
+    argv = [*argv, "--workers", "1"] if "sweep" in argv else argv
+    event(f"exit {check_run(argv, tmp_path_factory.mktemp('args'))}")
+
+
+FOUND = [
+    # velocity_implicit_euler ran and reported a motionless arm (max h -0.14 m): now refused.
+    ["run", "paper-tracking", "--duration", "11", "--set", "simulator.integration_scheme=velocity_implicit_euler"],  # noqa: E501
+    # cenic needs a SceneGraph with contact: it failed at run time with a RuntimeError; now refused.
+    ["run", "paper-tracking", "--duration", "1", "--set", "simulator.integration_scheme=cenic"],
+]
+"""Cases the search found, kept as regular tests."""
+
+
+@pytest.mark.parametrize("argv", FOUND)
+def test_cases_the_search_found(argv, tmp_path):
+    assert check_run(argv, tmp_path / "out") == 2
