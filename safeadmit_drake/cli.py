@@ -172,9 +172,14 @@ def _sweep(args):
     sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
     points = sweep.grid_points(args.scenario, grid, controllers, args.overrides, args.config, args.duration)
     sweep.validate_points(points)
+    if args.scheduler:
+        workers = sweep.dask_executor(args.scheduler, args.scheduler_timeout)
+    else:
+        workers = sweep.process_executor(args.workers)
     folder = sweep.open_sweep(points, args.out)
     try:
-        with sweep_workers.interrupt_on_signals(), folder:
+        # The scheduler is reached before the folder is touched; the workers end after it is closed.
+        with sweep_workers.interrupt_on_signals(), workers as executor, folder:
             finished = sum(folder.done(point.key) for point in points)
             print(
                 f"sweep {args.scenario}: {len(points)} points into {args.out} ({finished} already done)",
@@ -183,14 +188,10 @@ def _sweep(args):
             if folder.repaired:
                 print(f"repaired {folder.csv_path}: cut off a partial last row ({folder.repaired} bytes)")
             start = time.perf_counter()
-            if args.scheduler:
-                workers = sweep.dask_executor(args.scheduler, args.scheduler_timeout)
-            else:
-                workers = sweep.process_executor(args.workers)
-            with workers as executor:
-                outcome = sweep.run_sweep(points, executor, folder)
+            outcome = sweep.run_sweep(points, executor, folder)
     except sweep_workers.Interrupted as interruption:
-        finished = sum(folder.done(point.key) for point in points)
+        done = sweep.finished_keys(args.out)  # the file, which may hold a row written as the signal came
+        finished = sum(point.key in done for point in points)
         print(
             f"safeadmit: interrupted by {interruption.signal_name}; {finished} of {len(points)} points "
             f"finished, in {folder.csv_path}; run the same command to resume",
@@ -227,7 +228,8 @@ def main(argv=None):
         print(f"safeadmit: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("safeadmit: interrupted; summary.json holds the runs that finished", file=sys.stderr)
+        kept = "; summary.json holds the runs that finished" if args.command == "run" else ""
+        print(f"safeadmit: interrupted{kept}", file=sys.stderr)
         return 130
 
 

@@ -6,30 +6,33 @@ controller). A worker rebuilds the scenario and the Drake diagram from it,
 so no pydrake object ever crosses a process boundary, and returns one flat
 row (:func:`run_point`): the grid parameters, the controller, the scalar
 metrics of :data:`METRIC_COLUMNS` plus ``max_position_1 … max_position_m``,
-and ``error``, which is empty for a finished run and holds the message of
-any exception otherwise (the sweep goes on).
+and ``error``, which is empty for a finished run and holds why it failed
+otherwise (the sweep goes on); a failed run never has metric cells.
 
 :func:`run_sweep` submits the points to any ``concurrent.futures.Executor``
-(:func:`process_executor` or :func:`dask_executor`) and appends each row to
-``DIR/results.csv`` as soon as it arrives (:mod:`safeadmit_drake.sweep_table`).
-A point's identity is its ``key``, a hash of everything that defines the
-run. Re-running the same sweep into the same folder skips the points whose
-row has no error, so an interrupted sweep resumes without losing finished
-work; failed points are run again and their newer row replaces the older
-one. At the end the CSV is compacted to one row per key and, when pandas
-and pyarrow are installed, ``DIR/results.parquet`` is written from it;
-:func:`load_results` reads the table back as a DataFrame.
+(:func:`process_executor` or :func:`dask_executor`, see
+:mod:`safeadmit_drake.sweep_workers`) and appends each row to
+``DIR/results.csv`` as soon as it arrives. The folder belongs to one sweep:
+its manifest ``DIR/sweep.yaml`` (:func:`sweep_manifest`) records the base
+scenario and the settings, and a sweep with other settings is refused
+there (:mod:`safeadmit_drake.sweep_table`). A point's identity is its
+``key``, a hash of everything that defines the run. Re-running the same
+sweep into the same folder skips the points whose row has no error, so an
+interrupted sweep resumes without losing finished work; failed points are
+run again and their newer row replaces the older one. At the end the CSV
+is compacted to one row per key and, when pandas and pyarrow are
+installed, ``DIR/results.parquet`` is written from it; :func:`load_results`
+reads the table back as a DataFrame.
 """
 
 import concurrent.futures
-import contextlib
 import dataclasses
 import functools
 import hashlib
 import itertools
 import json
-import multiprocessing
-import os
+import math
+import numbers
 import pathlib
 import tempfile
 
@@ -38,21 +41,33 @@ import yaml
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS
 from safeadmit_drake.scenarios import dump_scenario, load_scenario
-from safeadmit_drake.sweep_table import CSV_NAME, ResultsFile, load_results, write_parquet
+from safeadmit_drake.sweep_table import (
+    CSV_NAME,
+    MANIFEST_FORMAT,
+    MANIFEST_NAME,
+    SweepFolder,
+    finished_keys,
+    load_results,
+)
+from safeadmit_drake.sweep_workers import dask_executor, process_executor
 
 __all__ = [
     "CSV_NAME",
+    "MANIFEST_NAME",
     "METRIC_COLUMNS",
     "SweepOutcome",
     "SweepPoint",
     "dask_executor",
+    "finished_keys",
     "format_outcome",
     "grid_points",
     "load_results",
+    "open_sweep",
     "parse_grid_option",
     "process_executor",
     "run_point",
     "run_sweep",
+    "sweep_manifest",
     "validate_points",
 ]
 
@@ -289,10 +304,14 @@ def run_point(point):
     Returns
     -------
     dict
-        :meth:`SweepPoint.identity_row`, the :data:`METRIC_COLUMNS`,
-        ``max_position_i`` for each task axis ``i = 1 … m``, and ``error``
-        (``""``, or the exception's message, prefixed by its type unless it
-        is a :class:`ScenarioError`).
+        :meth:`SweepPoint.identity_row` and ``error``. For a completed run
+        ``error`` is ``""`` and the row also has the :data:`METRIC_COLUMNS`
+        and ``max_position_i`` for each task axis ``i = 1 … m`` (None for a
+        figure the controller does not have). Otherwise the row has no
+        metric cells and ``error`` says why: the exception's message,
+        prefixed by its type unless it is a :class:`ScenarioError`;
+        ``run failed: REASON`` when the summary's ``status`` is
+        ``"failed"``; or the metrics that are not finite numbers.
     """
     from safeadmit_drake.metrics import summarize
     from safeadmit_drake.simulate import simulate
@@ -305,11 +324,29 @@ def run_point(point):
         return {**row, "error": str(error)}
     except Exception as error:  # a sweep records any failure and goes on
         return {**row, "error": f"{type(error).__name__}: {error}"}
-    row.update({name: summary.get(name) for name in METRIC_COLUMNS})
-    for i, value in enumerate(summary["max_position"], start=1):
-        row[f"max_position_{i}"] = value
+    if summary.get("status") == "failed":
+        return {**row, "error": f"run failed: {summary.get('failure') or 'no reason given'}"}
+    metrics = {name: summary.get(name) for name in METRIC_COLUMNS}
+    for i, value in enumerate(summary.get("max_position") or (), start=1):
+        metrics[f"max_position_{i}"] = value
+    bad = [f"{name}={value}" for name, value in metrics.items() if not _is_metric(value)]
+    if bad:
+        return {**row, "error": "metrics not finite numbers: " + ", ".join(bad)}
+    row.update({name: _plain_number(value) for name, value in metrics.items()})
     row["error"] = ""
     return row
+
+
+def _is_metric(value):
+    """Whether ``value`` can be a metric cell: None (no such figure) or a finite real number."""
+    return value is None or (isinstance(value, numbers.Real) and math.isfinite(value))
+
+
+def _plain_number(value):
+    """A numpy scalar as the Python ``int`` or ``float`` it holds; None as None."""
+    if value is None:
+        return None
+    return int(value) if isinstance(value, numbers.Integral) else float(value)
 
 
 def _parameter_paths(points):
@@ -321,6 +358,69 @@ def columns_for(points, axes):
     parameters = _parameter_paths(points)
     positions = [f"max_position_{i}" for i in range(1, axes + 1)]
     return ["key", "scenario", "controller", *parameters, *METRIC_COLUMNS, *positions, "error"]
+
+
+def sweep_manifest(points):
+    """The manifest of a sweep of ``points``: what ``sweep.yaml`` records.
+
+    The fields are those of :data:`safeadmit_drake.sweep_table.MANIFEST_FIELDS`;
+    ``controllers`` and each grid path's values are in the order of first
+    appearance in ``points``.
+
+    Raises
+    ------
+    ValueError
+        When ``points`` is empty, or its points differ in scenario,
+        config text, overrides or duration (they come from one
+        :func:`grid_points` call).
+    ScenarioError
+        When the base scenario does not load.
+    """
+    if not points:
+        raise ValueError("a sweep needs at least one point")
+    first = points[0]
+    common = ("scenario", "config_text", "overrides", "duration")
+    if any(getattr(point, name) != getattr(first, name) for point in points for name in common):
+        raise ValueError("the points of one sweep share their scenario, config text, overrides and duration")
+    grid = {}
+    for point in points:
+        for path, value in point.parameters:
+            grid.setdefault(path, [])
+            if value not in grid[path]:
+                grid[path].append(value)
+    base = SweepPoint(
+        first.scenario, overrides=first.overrides, config_text=first.config_text, duration=first.duration
+    )
+    return {
+        "format": MANIFEST_FORMAT,
+        "scenario": first.scenario,
+        "config": first.config_text,
+        "overrides": list(first.overrides),
+        "duration": first.duration,
+        "controllers": list(dict.fromkeys(point.controller for point in points)),
+        "grid": grid,
+        "base_scenario": dump_scenario(base.load()),
+    }
+
+
+def open_sweep(points, out_dir):
+    """The output folder of a sweep of ``points``, to use in a ``with`` block.
+
+    Entering it locks ``out_dir``, checks or writes its manifest and opens
+    ``results.csv``; leaving it compacts the CSV and releases the lock.
+
+    Returns
+    -------
+    safeadmit_drake.sweep_table.SweepFolder
+
+    Raises
+    ------
+    ScenarioError
+        On entry, naming ``--out``, when the folder is locked by another
+        process, belongs to another sweep (the message says what differs),
+        is not empty and has no manifest, or cannot be written.
+    """
+    return SweepFolder(out_dir, sweep_manifest(points), columns_for(points, _task_axes(points)))
 
 
 @dataclasses.dataclass
@@ -344,6 +444,9 @@ class SweepOutcome:
     csv_path : pathlib.Path
     parquet_path : pathlib.Path or None
         None when pandas or pyarrow is missing.
+    repaired : int
+        Bytes of a partial last row cut off ``results.csv`` when the folder
+        was opened (its point then runs again).
     """
 
     rows: list
@@ -353,6 +456,7 @@ class SweepOutcome:
     parameters: list
     csv_path: pathlib.Path
     parquet_path: pathlib.Path = None
+    repaired: int = 0
 
 
 def run_sweep(points, executor, out_dir, progress=None):
@@ -361,10 +465,13 @@ def run_sweep(points, executor, out_dir, progress=None):
     Parameters
     ----------
     points : sequence of SweepPoint
+        Of one sweep (see :func:`sweep_manifest`).
     executor : concurrent.futures.Executor
         E.g. :func:`process_executor` or :func:`dask_executor`.
-    out_dir : path-like
-        Created if needed; holds ``results.csv`` and ``results.parquet``.
+    out_dir : path-like or SweepFolder
+        The sweep's folder (created if needed, locked for the call; see
+        :func:`open_sweep`), or the folder already open from
+        ``open_sweep(points, ...)``.
     progress : bool or None
         Show a tqdm bar; ``None`` shows it only on a terminal.
 
@@ -372,19 +479,30 @@ def run_sweep(points, executor, out_dir, progress=None):
     -------
     SweepOutcome
 
+    Raises
+    ------
+    ScenarioError
+        Naming ``--out`` when the folder is refused (see :func:`open_sweep`).
+    ValueError
+        When ``out_dir`` is a folder opened for other points.
+
     Notes
     -----
     Points that resolve to the same run (one key) run once and share one
-    row, which carries the grid values of each of them; e.g. a later sweep
-    into the same folder whose point equals an earlier one reuses its row.
-    If the loop is interrupted (``KeyboardInterrupt``), the points not yet
-    started are cancelled and the rows written so far stay in the CSV.
+    row. If the loop is interrupted (``KeyboardInterrupt``), the points not
+    yet started are cancelled, the rows written so far stay in the CSV and
+    the exception propagates; stopping the points already running is the
+    executor's part (a :func:`process_executor` pool left by the exception
+    terminates its workers).
     """
-    out = pathlib.Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    results = ResultsFile(out / CSV_NAME, columns_for(points, _task_axes(points)))
-    pending = list({point.key: point for point in points if not results.done(point.key)}.values())
-    skipped = [point.key for point in points if results.done(point.key)]
+    if not isinstance(out_dir, SweepFolder):
+        with open_sweep(points, out_dir) as folder:
+            return run_sweep(points, executor, folder, progress)
+    folder = out_dir
+    if folder.manifest != sweep_manifest(points):
+        raise ValueError(f"{folder.path} was opened for another sweep than these points")
+    pending = list({point.key: point for point in points if not folder.done(point.key)}.values())
+    skipped = [point.key for point in points if folder.done(point.key)]
     computed, futures = [], {}
     try:
         for point in pending:
@@ -395,32 +513,23 @@ def run_sweep(points, executor, out_dir, progress=None):
                 row = future.result()
             except Exception as error:  # e.g. a worker process died
                 row = {**point.identity_row(), "error": f"{type(error).__name__}: {error}"}
-            results.append(row)
+            folder.append(row)
             computed.append(point.key)
     finally:
         for future in futures:
             future.cancel()
-        for point in points:
-            if point.key in results.rows:
-                _label(results.rows[point.key], point)
-        results.close()
-    rows = [results.rows[point.key] for point in points]
+    parquet_path = folder.finish()
+    rows = [folder.rows[point.key] for point in points]
     return SweepOutcome(
         rows=rows,
         computed=computed,
         skipped=skipped,
         failed=[row["key"] for row in rows if row["error"]],
         parameters=_parameter_paths(points),
-        csv_path=results.path,
-        parquet_path=write_parquet(out),
+        csv_path=folder.csv_path,
+        parquet_path=parquet_path,
+        repaired=folder.repaired,
     )
-
-
-def _label(row, point):
-    """Fill the point's grid values into ``row`` where it has none (several points, one run)."""
-    for path, value in point.identity_row().items():
-        if row.get(path) in (None, ""):
-            row[path] = value
 
 
 SUMMARY_COLUMNS = ("max_constraint_value", "mode_switches", "iae")
@@ -477,22 +586,3 @@ def _progress(iterable, total, progress):
         return iterable
     disable = None if progress is None else not progress
     return tqdm(iterable, total=total, disable=disable, unit="point", mininterval=1.0)
-
-
-def process_executor(workers=None):
-    """A ``ProcessPoolExecutor`` of ``workers`` forked processes (default ``os.cpu_count()``)."""
-    return concurrent.futures.ProcessPoolExecutor(
-        max_workers=workers or os.cpu_count(), mp_context=multiprocessing.get_context("fork")
-    )
-
-
-@contextlib.contextmanager
-def dask_executor(address):
-    """Yield the ``concurrent.futures`` executor of a dask.distributed client at ``address``.
-
-    The workers need ``safeadmit_drake`` installed. Needs the ``dask[distributed]`` extra.
-    """
-    from dask.distributed import Client
-
-    with Client(address) as client:
-        yield client.get_executor()

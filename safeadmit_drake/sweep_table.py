@@ -1,50 +1,184 @@
-"""The table of a sweep on disk: ``results.csv`` row by row, ``results.parquet`` at the end.
+"""The folder of a sweep on disk: its manifest, its table, one writer at a time.
 
-The CSV is the record: :class:`ResultsFile` appends one row per finished
-point and flushes it, so a killed sweep keeps every row it wrote; a line
-cut short by the kill is ignored when the file is read again. Each row has
-a ``key`` (:attr:`safeadmit_drake.sweep.SweepPoint.key`) and an ``error``
-cell (empty for a finished run). The Parquet file is a typed copy written
+``DIR/sweep.yaml`` is the manifest: the base scenario and the settings the
+sweep was started with (:data:`MANIFEST_FIELDS`), written atomically before
+any row. Opening a folder whose manifest differs from the sweep's is
+refused, naming what differs, and so is opening a non-empty folder that has
+no manifest, so rows of different sweeps never share a table.
+:class:`SweepFolder` holds a :class:`~safeadmit_drake.results_folder.FolderLock`
+while it is open, which refuses a second writer.
+
+``DIR/results.csv`` is the record (:class:`ResultsFile`): each finished
+point's row is one line, appended with a single ``os.write`` on an
+``O_APPEND`` descriptor and then fsynced, so a killed sweep keeps every row
+it wrote. A line without its newline (the sweep was killed while writing
+it) is cut off when the folder is opened again. Each row has a ``key``
+(:attr:`safeadmit_drake.sweep.SweepPoint.key`) and an ``error`` cell
+(empty for a finished run); line breaks in a cell are written as spaces.
+Compacting reads the file again and keeps the newest row of each key, so
+no row on disk is lost. ``DIR/results.parquet`` is a typed copy, written
 with pandas and pyarrow when they are installed.
 """
 
 import csv
 import importlib.util
+import io
+import json
 import os
 import pathlib
+import re
+
+import yaml
+
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.results_folder import LOCK_NAME, FolderLock, atomic_path, atomic_write_text
 
 CSV_NAME = "results.csv"
 PARQUET_NAME = "results.parquet"
+MANIFEST_NAME = "sweep.yaml"
+
+MANIFEST_FORMAT = 1
+"""The version of the manifest's layout, its ``format`` field."""
+
+MANIFEST_FIELDS = {
+    "format": "the manifest format",
+    "scenario": "the scenario",
+    "config": "--config",
+    "overrides": "--set",
+    "duration": "--duration",
+    "controllers": "--controller",
+    "grid": "--grid",
+    "base_scenario": "the resolved base scenario",
+}
+"""The fields of ``sweep.yaml``, each with the name a refusal gives it.
+
+``config`` is the text of the ``--config`` file (or null), ``overrides``
+the ``--set`` strings, ``duration`` the ``--duration`` (or null),
+``controllers`` the controller names, ``grid`` each grid path with its
+value texts, and ``base_scenario`` the YAML dump of the scenario with the
+config, overrides and duration applied.
+"""
+
+INCOMPLETE_ROW = "incomplete row in results.csv"
+"""The ``error`` of a row read without an ``error`` cell."""
+
+_LEFTOVER = re.compile(r"\.(results|sweep)\.\d+\.tmp\.(csv|parquet|yaml)")
+"""Names of the temporary files of an atomic write cut short by a kill."""
 
 
-class ResultsFile:
-    """``results.csv`` of a sweep: read the finished rows, append new ones.
+class _BlockStyleDumper(yaml.SafeDumper):
+    """A YAML dumper that writes multi-line strings (the base scenario, the config) as ``|`` blocks."""
 
-    A row whose ``error`` cell is missing (a line cut short when a process
-    was killed while writing it) counts as not written.
+
+_BlockStyleDumper.add_representer(
+    str,
+    lambda dumper, text: dumper.represent_scalar(
+        "tag:yaml.org,2002:str", text, style="|" if "\n" in text else None
+    ),
+)
+
+
+def dump_manifest(manifest):
+    """The YAML text of a manifest."""
+    return yaml.dump(manifest, Dumper=_BlockStyleDumper, sort_keys=False, allow_unicode=True)
+
+
+class SweepFolder:
+    """The output folder of one sweep, locked, checked against its manifest (a context manager).
+
+    Entering it takes the folder's lock, then reads ``sweep.yaml``, or
+    writes it when the folder is new or empty, and opens ``results.csv``.
 
     Parameters
     ----------
     path : path-like
+        Created if needed.
+    manifest : dict
+        The sweep's :data:`MANIFEST_FIELDS`.
     columns : list of str
-        Columns the coming rows may have; columns that the file lacks are
-        added (the file is rewritten once), columns it has are kept.
+        The columns of the coming rows.
+
+    Attributes
+    ----------
+    rows : dict
+        Key -> the newest row (on disk or appended since opening).
+    repaired : int
+        Bytes of a partial last line cut off ``results.csv`` on opening.
+
+    Raises
+    ------
+    ScenarioError
+        On entry, naming ``--out``: another process holds the lock; the
+        manifest differs (the message says in which fields); the folder is
+        not empty but has no manifest; or it cannot be created.
     """
 
-    def __init__(self, path, columns):
+    def __init__(self, path, manifest, columns):
         self.path = pathlib.Path(path)
+        self.manifest = manifest
+        self.columns = list(columns)
         self.rows = {}
-        header = []
-        if self.path.exists():
-            header, self.rows = _read_csv(self.path)
-        self.columns = header + [name for name in columns if name not in header]
-        if self.columns != header:
-            self._rewrite()
-        elif not _ends_with_newline(self.path):
-            with open(self.path, "a", newline="") as stream:
-                stream.write("\n")
-        self._stream = open(self.path, "a", newline="")
-        self._writer = csv.DictWriter(self._stream, self.columns, restval="")
+        self.repaired = 0
+        self._lock = None
+        self._results = None
+
+    @property
+    def csv_path(self):
+        """``results.csv`` of the folder."""
+        return self.path / CSV_NAME
+
+    def __enter__(self):
+        if self.path.exists() and not self.path.is_dir():
+            raise ScenarioError("--out", f"{self.path} is a file, not a folder")
+        lock = FolderLock(self.path)
+        try:
+            lock.__enter__()
+        except OSError as error:
+            raise ScenarioError("--out", f"cannot write into {self.path}: {error.strerror}") from None
+        try:
+            self._adopt()
+            self._results = ResultsFile(self.csv_path, self.columns)
+        except BaseException:
+            lock.__exit__(None, None, None)
+            raise
+        self._lock = lock
+        self.rows = self._results.rows
+        self.repaired = self._results.repaired
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def _adopt(self):
+        """Check the manifest on disk against this sweep's, or write it into an empty folder."""
+        for leftover in self.path.iterdir():
+            if _LEFTOVER.fullmatch(leftover.name):
+                leftover.unlink()  # only this sweep writes here while it holds the lock
+        manifest_path = self.path / MANIFEST_NAME
+        if manifest_path.exists():
+            try:
+                recorded = yaml.safe_load(manifest_path.read_text())
+            except yaml.YAMLError as error:
+                raise ScenarioError("--out", f"{manifest_path} is not a sweep manifest: {error}") from None
+            wanted = yaml.safe_load(dump_manifest(self.manifest))  # as it would read back
+            differences = manifest_differences(recorded, wanted)
+            if differences:
+                raise ScenarioError(
+                    "--out",
+                    f"{self.path} holds another sweep ({'; '.join(differences)}); run the command "
+                    "that made it to resume it, or choose another folder",
+                )
+            return
+        held = sorted(entry.name for entry in self.path.iterdir() if entry.name != LOCK_NAME)
+        if held:
+            shown = ", ".join(held[:5]) + (f" and {len(held) - 5} more" if len(held) > 5 else "")
+            raise ScenarioError(
+                "--out",
+                f"{self.path} is not empty and has no {MANIFEST_NAME}, so it is not a sweep folder "
+                f"(it holds {shown}); choose a new or empty folder",
+            )
+        atomic_write_text(manifest_path, dump_manifest(self.manifest))
 
     def done(self, key):
         """Whether ``key`` has a row without an error."""
@@ -52,39 +186,198 @@ class ResultsFile:
         return row is not None and not row["error"]
 
     def append(self, row):
-        """Write one row and flush it to the operating system."""
-        self._writer.writerow(row)
-        self._stream.flush()
-        self.rows[row["key"]] = row
+        """Write one row to ``results.csv``; see :meth:`ResultsFile.append`."""
+        self._results.append(row)
+
+    def finish(self):
+        """Compact ``results.csv`` and write ``results.parquet`` from it.
+
+        Returns
+        -------
+        pathlib.Path or None
+            The Parquet file, or None without pandas and pyarrow.
+        """
+        self._results.compact()
+        return write_parquet(self.path)
 
     def close(self):
-        """Close the file and rewrite it with one row per key (the newest)."""
-        self._stream.close()
-        self._rewrite()
+        """Close ``results.csv`` (compacting it) and release the lock."""
+        if self._results is not None:
+            self._results.close()
+            self._results = None
+        if self._lock is not None:
+            self._lock.__exit__(None, None, None)
+            self._lock = None
+
+
+def manifest_differences(recorded, wanted):
+    """What differs between two manifests, one phrase per field of :data:`MANIFEST_FIELDS`.
+
+    The base scenario follows from the other fields, so it is named only
+    when they agree (the named scenario itself changed).
+    """
+    if not isinstance(recorded, dict):
+        recorded = {}
+    differences = []
+    for field, label in MANIFEST_FIELDS.items():
+        old, new = recorded.get(field), wanted.get(field)
+        if old == new:
+            continue
+        if field == "config" and old and new:
+            differences.append(f"another {label} text")
+        elif field == "config":
+            differences.append(f"{label}: {_given(old)} in the folder, {_given(new)} now")
+        elif field == "base_scenario":
+            if not differences:
+                differences.append(f"{label}: {_first_difference(old, new)}")
+        else:
+            differences.append(f"{label}: {json.dumps(old)} in the folder, {json.dumps(new)} now")
+    return differences
+
+
+def _given(text):
+    return "given" if text else "none"
+
+
+def _first_difference(old, new, path=""):
+    """The first field that differs between two scenario dumps, as ``path: old … new``."""
+    if isinstance(old, str) and isinstance(new, str):
+        try:
+            old, new = yaml.safe_load(old), yaml.safe_load(new)
+        except yaml.YAMLError:
+            return "another text"
+    if isinstance(old, dict) and isinstance(new, dict):
+        for name in [*old, *(name for name in new if name not in old)]:
+            if old.get(name) != new.get(name):
+                return _first_difference(old.get(name), new.get(name), f"{path}.{name}" if path else name)
+    return f"{path or 'the text'} is {json.dumps(old)} in the folder, {json.dumps(new)} now"
+
+
+class ResultsFile:
+    """``results.csv`` of a sweep: read the rows on disk, append new ones, compact.
+
+    Opening cuts off a last line that has no newline (``repaired`` counts
+    its bytes) and adds the ``columns`` the header lacks (rewriting the
+    file once); columns the header has are kept.
+
+    Parameters
+    ----------
+    path : path-like
+    columns : list of str
+        Columns the coming rows may have.
+
+    Attributes
+    ----------
+    rows : dict
+        Key -> the newest row; a row read without an ``error`` cell gets
+        :data:`INCOMPLETE_ROW`.
+    repaired : int
+    """
+
+    def __init__(self, path, columns):
+        self.path = pathlib.Path(path)
+        self.repaired = _cut_partial_line(self.path)
+        header, self.rows = _read_rows(self.path)
+        self.columns = header + [name for name in columns if name not in header]
+        self._fd = None
+        if self.columns != header:
+            self._rewrite()
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CLOEXEC)
+        self._appended = False
+
+    def append(self, row):
+        """Append ``row`` as one line with a single write, then fsync it."""
+        data = _encode(self.columns, row)
+        while data:  # one write on a regular file; the loop only finishes a short write
+            data = data[os.write(self._fd, data) :]
+        os.fsync(self._fd)
+        self.rows[row["key"]] = row
+        self._appended = True
+
+    def compact(self):
+        """Rewrite the file with one row per key, the newest, if rows were appended since."""
+        if self._appended:
+            self._rewrite()
+
+    def close(self):
+        """Compact and close the file."""
+        self.compact()
+        os.close(self._fd)
 
     def _rewrite(self):
-        tmp = self.path.with_suffix(".csv.tmp")
-        with open(tmp, "w", newline="") as stream:
-            writer = csv.DictWriter(stream, self.columns, restval="")
-            writer.writeheader()
-            writer.writerows(self.rows.values())
-        tmp.replace(self.path)
+        """Re-read the file and replace it atomically with one record per key and the full header."""
+        header, records = _read_records(self.path)
+        key = header.index("key") if "key" in header else None
+        newest = {}
+        for number, record in enumerate(records):
+            newest[record[key] if key is not None and key < len(record) else number] = record
+        columns = header + [name for name in self.columns if name not in header]
+        with atomic_path(self.path) as tmp:
+            with open(tmp, "w", newline="") as stream:
+                writer = csv.writer(stream, lineterminator="\n")
+                writer.writerow(columns)
+                writer.writerows(newest.values())
+                stream.flush()
+                os.fsync(stream.fileno())
+        self.columns = columns
+        if self._fd is not None:  # the old descriptor still points at the replaced file
+            os.close(self._fd)
+            self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CLOEXEC)
+        self._appended = False
 
 
-def _read_csv(path):
-    with open(path, newline="") as stream:
-        reader = csv.DictReader(stream)
-        rows = {row["key"]: row for row in reader if row.get("error") is not None}
-        return list(reader.fieldnames or []), rows
+def _encode(columns, row):
+    """One CSV line of ``row`` in ``columns`` order, as bytes ending in its only newline."""
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, columns, restval="", lineterminator="\n")
+    writer.writerow({name: _one_line(value) for name, value in row.items()})
+    return buffer.getvalue().encode()
 
 
-def _ends_with_newline(path):
-    with open(path, "rb") as stream:
-        stream.seek(0, os.SEEK_END)
-        if stream.tell() == 0:
-            return True
-        stream.seek(-1, os.SEEK_END)
-        return stream.read(1) == b"\n"
+def _one_line(value):
+    if isinstance(value, str):
+        return value.replace("\r", " ").replace("\n", " ")
+    return value
+
+
+def _cut_partial_line(path):
+    """Truncate ``path`` after its last newline; the number of bytes cut (0 if none or no file)."""
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
+        return 0
+    end = data.rfind(b"\n") + 1
+    if end < len(data):
+        os.truncate(path, end)
+    return len(data) - end
+
+
+def _read_rows(path):
+    """The header and the newest row of each key (see :attr:`ResultsFile.rows`) of ``path``."""
+    header, records = _read_records(path)
+    rows = {}
+    for record in records:
+        row = dict(zip(header, record, strict=False))  # a short record lacks cells
+        row.setdefault("error", INCOMPLETE_ROW)
+        rows[row.get("key")] = row
+    return header, rows
+
+
+def finished_keys(out_dir):
+    """The keys whose newest row in ``out_dir/results.csv`` has no error, as the file is now."""
+    _, rows = _read_rows(pathlib.Path(out_dir) / CSV_NAME)
+    return {key for key, row in rows.items() if not row["error"]}
+
+
+def _read_records(path):
+    """The header and the records (lists of cells) of the complete lines of ``path``."""
+    try:
+        text = path.read_bytes().decode()
+    except FileNotFoundError:
+        return [], []
+    lines = text.split("\n")[:-1]  # the part after the last newline is not a complete line
+    records = [next(csv.reader([line])) for line in lines if line]
+    return (records[0], records[1:]) if records else ([], [])
 
 
 def has_parquet_support():
@@ -93,7 +386,7 @@ def has_parquet_support():
 
 
 def write_parquet(out_dir):
-    """Write ``results.parquet`` from ``results.csv`` if pandas and pyarrow exist.
+    """Write ``results.parquet`` from ``results.csv`` atomically, if pandas and pyarrow exist.
 
     Returns
     -------
@@ -103,7 +396,9 @@ def write_parquet(out_dir):
     if not has_parquet_support():
         return None
     path = pathlib.Path(out_dir) / PARQUET_NAME
-    load_results(out_dir, prefer_parquet=False).to_parquet(path, index=False)
+    frame = load_results(out_dir, prefer_parquet=False)
+    with atomic_path(path) as tmp:
+        frame.to_parquet(tmp, index=False)
     return path
 
 

@@ -239,6 +239,8 @@ def test_generated_argument_lists_never_raise(argv, tmp_path_factory):
 
 
 FOUND = [
+    # An override with an empty path named the override text "=1" as its field: now "--set".
+    ["run", "hardware-single-link", "--duration", "0.5", "--set", "max_steps=4000", "--set", "=1"],
     # velocity_implicit_euler ran and reported a motionless arm (max h -0.14 m): now refused.
     ["run", "paper-tracking", "--duration", "11", "--set", "simulator.integration_scheme=velocity_implicit_euler"],  # noqa: E501
     # cenic needs a SceneGraph with contact: it failed at run time with a RuntimeError; now refused.

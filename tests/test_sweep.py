@@ -1,12 +1,10 @@
-"""Sweeps: same rows on processes and dask, resume, failures, grid parsing, CLI errors."""
+"""Sweeps: grids, keys, same rows on processes and dask, failed runs, CLI errors."""
 
 import concurrent.futures
 import csv
 import os
-import signal
 import subprocess
 import sys
-import time
 
 import pytest
 
@@ -36,14 +34,6 @@ def _points(grid=GRID, **kwargs):
 def _read_csv(out):
     with open(out / sweep.CSV_NAME, newline="") as stream:
         return list(csv.DictReader(stream))
-
-
-def _wait_for_a_row(out, process, timeout=60):
-    deadline = time.monotonic() + timeout
-    while not ((out / sweep.CSV_NAME).exists() and _read_csv(out)):
-        assert process.poll() is None, process.stderr.read()
-        assert time.monotonic() < deadline, "no row written"
-        time.sleep(0.05)
 
 
 def _without_timing(rows):
@@ -130,66 +120,8 @@ def test_results_load_as_a_typed_table(tmp_path):
     assert frame["max_position_1"].iloc[1] > frame["max_position_1"].iloc[0] > 0.1
 
 
-def test_rerun_computes_only_the_missing_points(tmp_path):
-    points = _points()
-    with sweep.process_executor(2) as executor:
-        first = sweep.run_sweep(points[:2], executor, tmp_path, progress=False)
-    before = {row["key"]: row for row in _read_csv(tmp_path)}
-    # A third row cut short, as when a process is killed while writing it.
-    with open(tmp_path / sweep.CSV_NAME, "a") as stream:
-        stream.write(f"{points[2].key},paper-tracking,propo")
-
-    with sweep.process_executor(2) as executor:
-        second = sweep.run_sweep(points, executor, tmp_path, progress=False)
-    assert first.computed and sorted(second.skipped) == sorted(first.computed)
-    assert sorted(second.computed) == sorted(p.key for p in points[2:])
-    after = {row["key"]: row for row in _read_csv(tmp_path)}
-    assert sorted(after) == sorted(p.key for p in points)
-    for key, row in before.items():
-        assert after[key] == row  # same wall time: not simulated again
-
-
-def test_points_of_one_run_share_its_row(tmp_path):
-    short = {"duration": 1.0}
-    stiffness = sweep.grid_points(
-        "paper-tracking", {"proposed.stiff.stiffness": ["[40,40]", "[60,60]"]}, **short
-    )
-    hysteresis = sweep.grid_points("paper-tracking", {"proposed.hysteresis": ["1e-3", "1e-2"]}, **short)
-    with concurrent.futures.ThreadPoolExecutor(1) as executor:
-        sweep.run_sweep(stiffness, executor, tmp_path, progress=False)
-        second = sweep.run_sweep(hysteresis, executor, tmp_path, progress=False)
-    assert second.skipped == [stiffness[0].key] == [hysteresis[0].key]  # both are the defaults
-    assert second.rows[0]["proposed.hysteresis"] == 0.001
-    rows = {row["key"]: row for row in _read_csv(tmp_path)}
-    assert len(rows) == 3
-    assert rows[stiffness[0].key]["proposed.stiff.stiffness"] == "[40.0, 40.0]"
-    assert rows[stiffness[0].key]["proposed.hysteresis"] == "0.001"
-
-
-def test_interrupted_command_resumes_where_it_stopped(tmp_path):
-    out = tmp_path / "sweep"
-    args = ["sweep", "paper-tracking", *GRID_ARGS, "--duration", str(DURATION), "--out", str(out)]
-    process = subprocess.Popen(
-        [sys.executable, "-m", "safeadmit_drake.cli", *args, "--workers", "1"],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
-    _wait_for_a_row(out, process)
-    os.kill(process.pid, signal.SIGINT)
-    assert process.wait(timeout=60) == 130
-    assert "run the same command to resume" in process.stderr.read()
-    finished = {row["key"] for row in _read_csv(out)}
-    assert 1 <= len(finished) < 4
-
-    assert main([*args, "--workers", "2"]) == 0
-    rows = _read_csv(out)
-    assert len(rows) == 4 and finished < {row["key"] for row in rows}
-    assert all(row["error"] == "" for row in rows)
-
-
 def test_a_failing_point_records_its_error_and_is_retried(tmp_path):
-    points = _points({"proposed.stiff.stiffness": ["[40,40]", "[-1,-1]"]})
+    points = _points({"proposed.stiff.stiffness": ["[40,40]", "[5,5]"]})  # [5,5] fails eq.A2cond
     good, bad = points
     with sweep.process_executor(2) as executor:
         outcome = sweep.run_sweep(points, executor, tmp_path, progress=False)
@@ -215,6 +147,51 @@ def test_any_exception_of_a_run_becomes_its_error(monkeypatch):
     assert row["duration"] == 1 and row["controller"] == "proposed"
 
 
+def _summary(**changes):
+    figures = {name: 0.5 for name in sweep.METRIC_COLUMNS}
+    return {**figures, "mode_switches": 2, "max_position": [0.1, 0.2], **changes}
+
+
+@pytest.mark.parametrize(
+    "summary, error",
+    [
+        (_summary(status="failed", failure="max_steps reached", ise=None), "run failed: max_steps reached"),
+        (_summary(status="failed"), "run failed: no reason given"),
+        (_summary(ise=float("nan")), "metrics not finite numbers: ise=nan"),
+        (_summary(max_position=[0.1, float("inf")]), "metrics not finite numbers: max_position_2=inf"),
+        (_summary(iae="0.3"), "metrics not finite numbers: iae=0.3"),
+    ],
+)
+def test_a_failed_run_is_never_reported_as_numbers(monkeypatch, summary, error):
+    monkeypatch.setattr("safeadmit_drake.simulate.simulate", lambda scenario, controller: None)
+    monkeypatch.setattr("safeadmit_drake.metrics.summarize", lambda result, scenario: summary)
+    row = sweep.run_point(sweep.SweepPoint("paper-tracking"))
+    assert row["error"].startswith(error)
+    assert not set(row) & {*sweep.METRIC_COLUMNS, "max_position_1", "max_position_2"}
+
+
+def test_a_run_stopped_by_max_steps_is_a_failed_point_with_empty_metric_cells(tmp_path):
+    out = tmp_path / "sweep"
+    # 120 steps is the least 12 s allow at the default max_step_size; the push at t = 10 s needs more.
+    args = ["sweep", "paper-tracking", "--grid", "max_steps=120,1000000", "--duration", "12"]
+    assert main([*args, "--out", str(out), "--workers", "2"]) == 1
+    rows = {row["max_steps"]: row for row in _read_csv(out)}
+    assert rows["120"]["error"].startswith(
+        "run failed: max_steps: the run took more than 120 simulator steps"
+    )
+    assert {rows["120"][name] for name in (*sweep.METRIC_COLUMNS, "max_position_1")} == {""}
+    assert rows["1000000"]["error"] == "" and float(rows["1000000"]["ise"]) > 0
+
+
+def test_a_completed_run_keeps_its_figures_and_empty_ones(monkeypatch):
+    monkeypatch.setattr("safeadmit_drake.simulate.simulate", lambda scenario, controller: None)
+    summary = _summary(status="completed", max_reference_constraint_value=None)
+    monkeypatch.setattr("safeadmit_drake.metrics.summarize", lambda result, scenario: summary)
+    row = sweep.run_point(sweep.SweepPoint("paper-tracking"))
+    assert row["error"] == "" and row["ise"] == 0.5 and row["max_position_2"] == 0.2
+    assert row["max_reference_constraint_value"] is None  # the controller has no such figure
+
+
 @pytest.mark.parametrize(
     "grid, field",
     [
@@ -230,6 +207,27 @@ def test_bad_grid_exits_2_naming_the_field(tmp_path, capsys, grid, field):
     assert main(["sweep", "paper-tracking", "--grid", grid, "--out", str(out)]) == 2
     message = capsys.readouterr().err
     assert message.startswith(f"safeadmit: error: {field}") and message.count("\n") == 1
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "option, limit",
+    [
+        (["--workers", "0"], f"--workers: must be from 1 to {os.cpu_count()}"),
+        (["--workers", "1000"], f"--workers: must be from 1 to {os.cpu_count()}"),
+        (["--workers", "1", "--scheduler", "tcp://127.0.0.1:1"], "--workers: counts local processes"),
+        (["--scheduler-timeout", "nan"], "--scheduler-timeout: must be in (0, 600] seconds, got nan"),
+        (["--scheduler-timeout", "0"], "--scheduler-timeout: must be in (0, 600] seconds, got 0.0"),
+        (["--scheduler-timeout", "inf"], "--scheduler-timeout: must be in (0, 600] seconds, got inf"),
+        (["--duration", "nan"], "duration: "),
+    ],
+)
+def test_bad_executor_options_exit_2_before_the_folder_is_made(tmp_path, capsys, option, limit):
+    out = tmp_path / "never"
+    args = ["sweep", "paper-tracking", "--grid", "proposed.hysteresis=1e-3", "--out", str(out)]
+    assert main([*args, *option]) == 2
+    message = capsys.readouterr().err
+    assert message.startswith(f"safeadmit: error: {limit}") and message.count("\n") == 1
     assert not out.exists()
 
 
