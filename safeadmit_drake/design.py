@@ -17,7 +17,7 @@ from safeadmit_drake.laws.admittance import (
 )
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.laws.envelope import error_envelope
-from safeadmit_drake.laws.force_profiles import PROFILES, force_bound
+from safeadmit_drake.laws.force_profiles import PROFILES
 from safeadmit_drake.laws.invariance import a2_condition_margin
 from safeadmit_drake.laws.lyapunov import (
     PAPER_LYAPUNOV,
@@ -63,6 +63,7 @@ class ProposedDesign:
     matching_gains: np.ndarray
     initial_estimates: np.ndarray
     bound: BoxBound
+    force_bound: np.ndarray
 
 
 def task_bound(scenario):
@@ -162,12 +163,8 @@ def design_proposed(scenario):
             "desired_position",
             f"ξ_d lies outside the shrunken safe set k_c - D̄ (D̄ = {envelope:.4g})",
         )
-    f_bound = force_bound(
-        scenario.force.amplitude,
-        scenario.force.profile,
-        scenario.force.times,
-        scenario.force.values,
-    )
+    _require_size("proposed.force_bound", cfg.force_bound, m)
+    f_bound = np.asarray(cfg.force_bound, dtype=float)
     margin = a2_condition_margin(modes[1][0], shrunken_min, scenario.desired_position, f_bound, adm.mass)
     if np.any(margin < 0):
         i = int(np.argmin(margin))
@@ -175,7 +172,8 @@ def design_proposed(scenario):
             "proposed.stiff",
             f"the A_2 condition (eq.A2cond) fails on axis {i}: the stiff mode pulls back "
             f"{margin[i] + 2 * f_bound[i] / adm.mass[i]:.4g} m/s² at the boundary, less than twice "
-            f"the largest force acceleration {2 * f_bound[i] / adm.mass[i]:.4g} m/s²",
+            f"the acceleration {2 * f_bound[i] / adm.mass[i]:.4g} m/s² of the force bound "
+            f"proposed.force_bound = {f_bound[i]:g} N",
         )
 
     if cfg.lyapunov == "paper":
@@ -195,7 +193,7 @@ def design_proposed(scenario):
 
     gains = np.stack([matching_gain(A, A_a, B_a) for A in (A_1, A_2)])
     initial = gains.copy() if cfg.gain_init == "nominal" else np.zeros_like(gains)
-    return ProposedDesign(A_a, B_a, A_1, A_2, P, envelope, gains, initial, bound)
+    return ProposedDesign(A_a, B_a, A_1, A_2, P, envelope, gains, initial, bound, f_bound)
 
 
 def _require_size(field, values, size):

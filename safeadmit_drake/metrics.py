@@ -18,6 +18,9 @@ inside a step is not missed; the figure is never below the step ends' own.
 ``itae = ∫ t‖e‖ dt`` of ``e = ξ - ξ_d`` (the paper's ``e``, eq.erroradmittance);
 ``reference_tracking`` holds the same for ``e_a = ξ - ξ_r``.
 
+**Force.** ``max_force_over_bound = max_{t,i} |f_i(t)| - f̄_i`` for a design with a force
+bound ``f̄`` (eq.A2cond): how far the applied force exceeded the design's assumption.
+
 **Control.** ``rms_control = sqrt(∫‖τ‖² dt / T)`` of the joint torque ``τ``;
 ``control_total_variation = Σ_k ‖τ_{k+1} - τ_k‖₁`` over every simulator step
 (``control_total_variation_logged``: the same over the resampled series,
@@ -185,6 +188,11 @@ def _figures(result, scenario):
         summary["max_reference_constraint_time"] = when
         summary["reference_envelope"] = envelope
         summary["reference_tracking"] = error_integrals(t, E[:, :m] - E_r[:, :m])
+    force_bound = getattr(result.design, "force_bound", None)
+    if force_bound is not None:
+        # f̄ of eq.A2cond is a design assumption; the run applies whatever force its scenario says.
+        over = np.abs(signals["interaction_force"]) - force_bound
+        summary["max_force_over_bound"] = float(np.max(over))
     if result.switch_events:
         summary["max_abs_guard_at_switch"] = float(max(abs(event.guard) for event in result.switch_events))
     if "clip_count" in signals:

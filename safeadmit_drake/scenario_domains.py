@@ -118,6 +118,7 @@ FIELD_DOMAINS = {
     "proposed.hysteresis": _positive(1e3),
     "proposed.disturbance_bound": _nonnegative(1e4),
     "proposed.envelope": _nonnegative(1e3),
+    "proposed.force_bound": _nonnegative(1e4, "N"),
     "proposed.adaptation_rate": _GAIN,
     "hardware.inertia": _positive(1e3, "kg m²"),
     "hardware.damping": _nonnegative(1e3, "N m s/rad"),

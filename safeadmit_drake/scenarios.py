@@ -78,8 +78,11 @@ class ProposedConfig:
     """The switched model-reference admittance controller of the paper.
 
     ``envelope`` overrides ``D̄`` (computed from ``disturbance_bound`` by
-    eq.errorset when null). ``lyapunov`` is ``paper`` (the paper's 𝒫, checked
-    to be a CQLF) or ``sdp`` (solved for the given modes).
+    eq.errorset when null). ``force_bound`` is ``f̄`` of eq.A2cond per axis
+    (N), the largest ``|f_i|`` the design admits: a design assumption, not
+    read from the force the run applies; a run whose force exceeds it runs
+    and reports ``max_force_over_bound``. ``lyapunov`` is ``paper`` (the
+    paper's 𝒫, checked to be a CQLF) or ``sdp`` (solved for the given modes).
     """
 
     compliant: ModeConfig = dataclasses.field(default_factory=ModeConfig)
@@ -90,6 +93,7 @@ class ProposedConfig:
     hysteresis: float = 1e-3
     disturbance_bound: float = 0.15
     envelope: typing.Optional[float] = None
+    force_bound: list[float] = dataclasses.field(default_factory=lambda: [2.0, 2.0])
     gain_init: str = "nominal"
     adaptation_rate: list[float] = dataclasses.field(default_factory=lambda: [10.0, 8.0])
     lyapunov: str = "paper"
@@ -240,6 +244,7 @@ proposed:
   compliant: {stiffness: [5.0], damping: [8.0]}
   stiff: {stiffness: [20.0], damping: [25.0]}
   disturbance_bound: 0.05
+  force_bound: [1.5]
   adaptation_rate: [10.0]
 simulator: {integration_scheme: runge_kutta3, accuracy: 1.0e-6, max_step_size: 1.0e-3}
 log_period: 0.001

@@ -61,7 +61,7 @@ def test_run_writes_summary_series_and_figures(tmp_path, capsys):
             ["run", "paper-tracking", "--set", "proposed.stiff.stiffness=[-40, 40]"],
             "proposed.stiff.stiffness",
         ),
-        (["run", "paper-tracking", "--set", "force.amplitude=[3, 0]"], "proposed.stiff"),
+        (["run", "paper-tracking", "--set", "proposed.force_bound=[3, 0]"], "proposed.stiff"),
         (["run", "paper-tracking", "--set", "desired_position=[0.3, 0.2]"], "desired_position"),
         (["run", "paper-tracking", "--duration", "-2"], "duration"),
         (["run", "paper-tracking", "--set", "controllers=[]"], "controllers"),

@@ -3,7 +3,9 @@ import pytest
 
 from safeadmit_drake.design import design_proposed
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.metrics import summarize
 from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.simulate import simulate
 
 
 def _design(*overrides):
@@ -30,7 +32,8 @@ def test_sdp_lyapunov_function_is_used_on_request():
         (["proposed.stiff.stiffness=[-40, 40]"], "proposed.stiff.stiffness", r"in \(0, 1e\+06\]"),
         (["proposed.compliant.damping=[0, 15]"], "proposed.compliant.damping", r"in \(0, 1e\+06\]"),
         (["proposed.stiff.stiffness=[25, 25]"], "proposed.stiff", "A_2 condition"),
-        (["force.amplitude=[3, 0]"], "proposed.stiff", "A_2 condition"),
+        (["proposed.force_bound=[3, 2]"], "proposed.stiff", "force bound proposed.force_bound = 3 N"),
+        (["proposed.force_bound=[2]"], "proposed.force_bound", "expected 2 values"),
         (["desired_position=[0.3, 0.2]"], "desired_position", "outside the safe set"),
         (["desired_position=[0.23, 0.2]"], "desired_position", "shrunken safe set"),
         (["proposed.envelope=0.3"], "desired_position", "shrunken"),
@@ -70,3 +73,14 @@ def test_no_common_lyapunov_function_is_reported():
     with pytest.raises(ScenarioError, match="infeasible|not a common") as info:
         _design(*overrides, "proposed.lyapunov=sdp")
     assert info.value.field == "proposed.lyapunov"
+
+
+def test_the_force_bound_is_the_designs_not_the_profiles():
+    # A push of 2 × 1.5 N exceeds f̄ = 2 N: the design is the same, and the run reports the excess.
+    assert _design("force.amplitude=[1.5, 0]").force_bound.tolist() == [2.0, 2.0]
+    scenario = load_scenario("paper-tracking", overrides=["force.amplitude=[1.5, 0]", "duration=12"])
+    summary = summarize(simulate(scenario), scenario)
+    assert summary["status"] == "completed"
+    assert summary["max_force_over_bound"] == pytest.approx(1.0, abs=0.01)
+    within = load_scenario("paper-tracking", overrides=["duration=12"])
+    assert summarize(simulate(within), within)["max_force_over_bound"] == pytest.approx(0.0, abs=0.01)

@@ -32,10 +32,3 @@ def table_force(t, times, values):
     """Piecewise-linear force through ``(times[k], values[k])``, held at the ends."""
     values = np.asarray(values, dtype=float)
     return np.array([np.interp(t, times, values[:, i]) for i in range(values.shape[1])])
-
-
-def force_bound(amplitude, variant="paper-smooth", times=(), values=()):
-    """``max_t |f_i(t)|`` per axis: ``2|a_i|`` for the paper profiles."""
-    if variant == "table":
-        return np.max(np.abs(np.asarray(values, dtype=float)), axis=0)
-    return 2.0 * np.abs(np.asarray(amplitude, dtype=float))

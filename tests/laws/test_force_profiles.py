@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.laws.force_profiles import force_bound, paper_force, table_force
+from safeadmit_drake.laws.force_profiles import paper_force, table_force
 
 A = np.array([1.0, 0.0])
 
@@ -28,11 +28,6 @@ def test_literal_profile_jumps_where_the_printed_formula_does():
     assert paper_force(11.0 - 1e-9, A, "paper-literal")[0] == pytest.approx(1.5878, abs=1e-4)
     assert paper_force(21.0 - 1e-9, A, "paper-literal")[0] == pytest.approx(1.5878, abs=1e-4)
     assert paper_force(21.0, A, "paper-literal")[0] == 0.0
-
-
-def test_bound_of_each_profile():
-    np.testing.assert_array_equal(force_bound([1.0, -0.5]), [2.0, 1.0])
-    np.testing.assert_array_equal(force_bound(None, "table", [0, 1], [[0, 0], [3, -4]]), [3, 4])
 
 
 def test_table_profile_interpolates_and_holds():
