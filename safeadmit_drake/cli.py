@@ -19,7 +19,7 @@ def _parser():
     commands = parser.add_subparsers(dest="command", required=True)
     commands.add_parser("list", help="list the named scenarios")
     run = commands.add_parser("run", help="simulate a scenario and write its results")
-    run.add_argument("scenario", help="a name from `safeadmit list`")
+    run.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
     run.add_argument("--out", default=None, help="output folder (default results/SCENARIO)")
     run.add_argument("--duration", type=float, default=None, help="simulated seconds")
     run.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
@@ -41,7 +41,7 @@ def _parser():
         help="write into a folder that holds files no run wrote, removing its files",
     )
     sweep = commands.add_parser("sweep", help="run a scenario over a grid of field values")
-    sweep.add_argument("scenario", help="a name from `safeadmit list`")
+    sweep.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
     sweep.add_argument(
         "--grid",
         action="append",

@@ -6,6 +6,7 @@ on those defaults; users overlay a ``--config`` file and ``--set`` paths.
 """
 
 import dataclasses
+import pathlib
 import typing
 
 import yaml
@@ -228,64 +229,54 @@ class Scenario:
     max_steps: int = 1_000_000
 
 
-NAMED_SCENARIOS = {
-    "paper-tracking": "{}",
-    "hardware-single-link": """
-description: "The single-link experiment in simulation: 1 kHz controller, noisy sensors, estimated force."
-arm: single-link
-duration: 30.0
-controllers: [proposed]
-desired_position: [0.0]
-bound: {offset: [0.25], amplitude: [0.0], frequency: [0.0], phase: [0.0]}
-admittance: {mass: [1.0], damping: [8.0], stiffness: [5.0]}
-force: {profile: paper-smooth, amplitude: [0.75]}
-disturbance: {enabled: false, gain: [1.0]}
-proposed:
-  compliant: {stiffness: [5.0], damping: [8.0]}
-  stiff: {stiffness: [20.0], damping: [25.0]}
-  disturbance_bound: 0.05
-  force_bound: [1.5]
-  adaptation_rate: [10.0]
-simulator: {integration_scheme: runge_kutta3, accuracy: 1.0e-6, max_step_size: 1.0e-3}
-log_period: 0.001
-""",
-    "paper-comparison": """
-description: "The paper's comparison: constant box 0.35, proposed vs invariance control, ABLF, PPC."
-bound: {offset: [0.35, 0.35], amplitude: [0.0, 0.0]}
-controllers: [proposed, invariance, ablf, ppc]
-""",
-    "paper-comparison-tight": """
-description: "The comparison in the box (0.25, 0.35), where the force pushes the admittance out."
-bound: {offset: [0.25, 0.35], amplitude: [0.0, 0.0]}
-controllers: [proposed, invariance, ablf, ppc]
-""",
-}
-"""Named scenarios as YAML overlays on the :class:`Scenario` defaults."""
+NAMED_SCENARIO_FOLDER = pathlib.Path(__file__).with_name("named_scenarios")
+"""The named scenarios: one YAML file each, overlaid on the :class:`Scenario` defaults."""
 
 
 def scenario_names():
-    return sorted(NAMED_SCENARIOS)
+    """The names of the scenarios shipped with the package."""
+    return sorted(path.stem for path in NAMED_SCENARIO_FOLDER.glob("*.yaml"))
 
 
-def load_scenario(name, config_file=None, overrides=(), duration=None):
-    """The named scenario, with a YAML file, ``path=value`` strings and a duration applied.
+def load_scenario(source, config_file=None, overrides=(), duration=None, config_text=None):
+    """A scenario from a name, a YAML file or YAML text, with overlays, overrides and a duration.
+
+    Parameters
+    ----------
+    source : str or path-like
+        A name from :func:`scenario_names`, the path of a YAML file, or YAML
+        text of a mapping; each is overlaid on the :class:`Scenario` defaults.
+        The scenario's ``name`` is the name, the file's stem or ``custom``,
+        unless the YAML sets it.
+    config_file : path-like, optional
+        A YAML file overlaid next (``--config``).
+    overrides : sequence of str
+        ``path=value`` strings applied next (``--set``).
+    duration : float, optional
+        Simulated seconds, applied last.
+    config_text : str, optional
+        YAML text overlaid after ``config_file``: the content of a
+        ``--config`` file that a sweep point carries to its worker.
 
     Raises
     ------
     ScenarioError
-        Naming the unknown scenario, the bad field or the malformed YAML.
+        Naming the unknown scenario, the unreadable file, the bad field or
+        the malformed YAML.
     """
-    if name not in NAMED_SCENARIOS:
-        raise ScenarioError("scenario", f"unknown scenario {name!r}; known: {scenario_names()}")
-    scenario = _overlay(Scenario(), NAMED_SCENARIOS[name], "scenario")
-    scenario.name = name
+    name, text = _source_text(source)
+    scenario = _overlay(Scenario(), text, "scenario")
+    if not _sets_name(text):
+        scenario.name = name
     if config_file is not None:
         try:
             with open(config_file) as stream:
-                text = stream.read()
+                file_text = stream.read()
         except OSError as error:
             raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
-        scenario = _overlay(scenario, text, "--config")
+        scenario = _overlay(scenario, file_text, "--config")
+    if config_text is not None:
+        scenario = _overlay(scenario, config_text, "--config")
     for item in overrides:
         scenario = apply_override(scenario, item)
     if duration is not None:
@@ -294,6 +285,40 @@ def load_scenario(name, config_file=None, overrides=(), duration=None):
         raise ScenarioError("controllers", "name at least one controller")
     check_scenario(scenario)
     return scenario
+
+
+def _source_text(source):
+    """``(name, YAML text)`` of a scenario name, YAML file or YAML text."""
+    text = str(source)
+    if text in scenario_names():
+        return text, (NAMED_SCENARIO_FOLDER / f"{text}.yaml").read_text()
+    path = pathlib.Path(text)
+    if "\n" not in text and (path.suffix in (".yaml", ".yml") or path.is_file()):
+        try:
+            return path.stem, path.read_text()
+        except OSError as error:
+            raise ScenarioError("scenario", f"cannot read {text}: {error.strerror}") from None
+    if ":" in text and _is_mapping(text):
+        return "custom", text
+    raise ScenarioError(
+        "scenario",
+        f"unknown scenario {text!r}: not a name ({', '.join(scenario_names())}), a YAML file or YAML text",
+    )
+
+
+def _is_mapping(text):
+    try:
+        return isinstance(yaml.safe_load(text), dict)
+    except yaml.YAMLError:
+        return True  # malformed YAML: the overlay reports where
+
+
+def _sets_name(text):
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return False
+    return isinstance(data, dict) and "name" in data
 
 
 def apply_override(scenario, item):

@@ -34,7 +34,6 @@ import json
 import math
 import numbers
 import pathlib
-import tempfile
 
 import yaml
 
@@ -136,12 +135,9 @@ class SweepPoint:
         ScenarioError
             Naming the bad field of the overrides or the config text.
         """
-        if self.config_text is None:
-            return load_scenario(self.scenario, None, self.all_overrides, self.duration)
-        with tempfile.TemporaryDirectory() as folder:
-            path = pathlib.Path(folder) / "config.yaml"
-            path.write_text(self.config_text)
-            return load_scenario(self.scenario, path, self.all_overrides, self.duration)
+        return load_scenario(
+            self.scenario, None, self.all_overrides, self.duration, config_text=self.config_text
+        )
 
     def identity_row(self):
         """The columns that say which run this is: key, scenario, controller, grid values.

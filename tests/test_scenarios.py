@@ -86,3 +86,44 @@ def test_dump_round_trips():
     again = yaml_load_typed(schema=Scenario, data=text)
     assert again.force == s.force and again.simulator.accuracy == 1e-5
     assert dump_scenario(again) == text
+
+
+def test_a_scenario_loads_from_a_name_a_file_or_text(tmp_path):
+    named = load_scenario("paper-comparison")
+    mine = tmp_path / "my-box.yaml"
+    mine.write_text("bound: {offset: [0.35, 0.35], amplitude: [0.0, 0.0]}\ncontrollers: [ablf]\n")
+    from_file = load_scenario(str(mine), overrides=["duration=5"])
+    assert (from_file.name, from_file.controllers, from_file.duration) == ("my-box", ["ablf"], 5.0)
+    assert from_file.bound == named.bound
+    from_text = load_scenario("name: inline\nbound: {offset: [0.3, 0.3]}\n")
+    assert from_text.name == "inline" and from_text.bound.offset == [0.3, 0.3]
+    assert load_scenario("duration: 7").name == "custom"
+
+
+def test_a_config_text_overlays_like_a_config_file(tmp_path):
+    text = "proposed: {hysteresis: 0.002}\nduration: 4.0\n"
+    path = tmp_path / "config.yaml"
+    path.write_text(text)
+    from_text = load_scenario("paper-tracking", config_text=text, overrides=["duration=3"])
+    from_file = load_scenario("paper-tracking", config_file=path, overrides=["duration=3"])
+    assert dump_scenario(from_text) == dump_scenario(from_file)
+    assert (from_text.proposed.hysteresis, from_text.duration) == (0.002, 3.0)
+
+
+@pytest.mark.parametrize(
+    "source, message",
+    [("missing.yaml", "cannot read missing.yaml"), ("paper-trekking", "unknown scenario 'paper-trekking'")],
+)
+def test_an_unknown_or_unreadable_source_names_the_scenario(source, message):
+    with pytest.raises(ScenarioError, match=message) as info:
+        load_scenario(source)
+    assert info.value.field == "scenario"
+
+
+def test_the_named_scenarios_ship_as_yaml_files():
+    from safeadmit_drake.scenarios import NAMED_SCENARIO_FOLDER
+
+    assert scenario_names() == sorted(p.stem for p in NAMED_SCENARIO_FOLDER.glob("*.yaml"))
+    assert {"paper-tracking", "paper-comparison", "paper-comparison-tight", "hardware-single-link"} <= set(
+        scenario_names()
+    )

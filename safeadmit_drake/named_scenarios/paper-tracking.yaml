@@ -1,0 +1,2 @@
+# The paper's main simulation (the Scenario defaults): time-varying box, proposed controller.
+description: "The paper's main simulation: time-varying box, proposed controller."
