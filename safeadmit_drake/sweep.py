@@ -396,6 +396,7 @@ def sweep_manifest(points):
         "controllers": list(dict.fromkeys(point.controller for point in points)),
         "grid": grid,
         "base_scenario": dump_scenario(base.load()),
+        "points": sorted(dict.fromkeys(point.key for point in points)),
     }
 
 

@@ -49,6 +49,7 @@ MANIFEST_FIELDS = {
     "controllers": "--controller",
     "grid": "--grid",
     "base_scenario": "the resolved base scenario",
+    "points": "the runs",
 }
 """The fields of ``sweep.yaml``, each with the name a refusal gives it.
 
@@ -213,11 +214,17 @@ class SweepFolder:
 def manifest_differences(recorded, wanted):
     """What differs between two manifests, one phrase per field of :data:`MANIFEST_FIELDS`.
 
-    The base scenario follows from the other fields, so it is named only
-    when they agree (the named scenario itself changed).
+    Two manifests whose points are the same runs (the same keys) over the
+    same grid paths are one sweep, however their values are written
+    (``1e-3`` or ``0.001``, ``--duration 12`` or ``--set duration=12``).
+    The base scenario and the runs follow from the other fields, so they
+    are named only when those agree (the named scenario itself changed).
     """
     if not isinstance(recorded, dict):
         recorded = {}
+    same_runs = recorded.get("points") is not None and recorded.get("points") == wanted.get("points")
+    if same_runs and list(recorded.get("grid") or {}) == list(wanted.get("grid") or {}):
+        return []
     differences = []
     for field, label in MANIFEST_FIELDS.items():
         old, new = recorded.get(field), wanted.get(field)
@@ -230,6 +237,10 @@ def manifest_differences(recorded, wanted):
         elif field == "base_scenario":
             if not differences:
                 differences.append(f"{label}: {_first_difference(old, new)}")
+        elif field == "points":
+            if not differences:
+                count = f"{len(old or [])} in the folder, {len(new or [])} now"
+                differences.append(f"{label}: {count}, not the same")
         else:
             differences.append(f"{label}: {json.dumps(old)} in the folder, {json.dumps(new)} now")
     return differences

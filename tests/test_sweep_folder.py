@@ -33,6 +33,10 @@ def test_the_manifest_records_the_base_scenario_and_the_settings(tmp_path):
     assert main(_args(out, extra=extra)) == 0
     manifest = yaml.safe_load((out / sweep.MANIFEST_NAME).read_text())
     base = load_scenario("paper-tracking", config, ["force.amplitude=[0.5,0]"], 1.0)
+    points = sweep.grid_points(
+        "paper-tracking", {"proposed.hysteresis": ["1e-3", "1e-2"]}, ["proposed"],
+        ["force.amplitude=[0.5,0]"], config, 1.0,
+    )
     assert manifest == {
         "format": 1,
         "scenario": "paper-tracking",
@@ -42,6 +46,7 @@ def test_the_manifest_records_the_base_scenario_and_the_settings(tmp_path):
         "controllers": ["proposed"],
         "grid": {"proposed.hysteresis": ["1e-3", "1e-2"]},
         "base_scenario": dump_scenario(base),
+        "points": sorted(point.key for point in points),
     }
 
 
@@ -188,6 +193,7 @@ def test_a_changed_named_scenario_is_refused_naming_its_field(tmp_path, capsys):
     path = out / sweep.MANIFEST_NAME
     manifest = yaml.safe_load(path.read_text())
     manifest["base_scenario"] = manifest["base_scenario"].replace("lyapunov: paper", "lyapunov: sdp")
+    manifest["points"] = ["0" * 16, "1" * 16]  # its runs differ with it
     path.write_text(yaml.safe_dump(manifest))  # as if made by a version whose scenario differs
     capsys.readouterr()
     assert main(_args(out)) == 2
@@ -195,3 +201,14 @@ def test_a_changed_named_scenario_is_refused_naming_its_field(tmp_path, capsys):
         'holds another sweep (the resolved base scenario: proposed.lyapunov is "sdp" in the folder, '
         '"paper" now); run the command that made it to resume it, or choose another folder\n'
     ) in capsys.readouterr().err
+
+
+def test_a_rerun_that_means_the_same_runs_resumes_however_it_is_written(tmp_path):
+    out = tmp_path / "sweep"
+    first = ["--grid", "force.amplitude=[0.5,0],[1,0]", "--grid", "proposed.hysteresis=1e-3,1e-2"]
+    again = ["--grid", "force.amplitude=[0.5, 0.0];[1.0, 0]", "--grid", "proposed.hysteresis=0.001,0.01"]
+    common = ["--out", str(out), "--workers", "1"]
+    assert main(["sweep", "paper-tracking", *first, "--duration", "1", *common]) == 0
+    assert main(["sweep", "paper-tracking", *again, "--set", "duration=1", *common]) == 0
+    with open(out / sweep.CSV_NAME, newline="") as stream:
+        assert len(list(csv.DictReader(stream))) == 4
