@@ -2,17 +2,36 @@
 
 One :class:`TaskSpaceModel` owns a private plant context; every controller
 system uses it, so kinematics are computed once per state.
+
+For a square task Jacobian (``n`` joints, ``m = n`` task axes, e.g. the
+two-link arm) ``v̇ = J⁻¹ (u - J̇ q̇)``. For a redundant arm (``n > m``, e.g.
+a 7-joint arm with a 3-D task space) ``v̇ = J̄ (u - J̇ q̇) + N v̇₀`` with the
+dynamically consistent inverse ``J̄`` and a null-space posture term ``v̇₀``,
+see :mod:`safeadmit_drake.laws.redundancy`.
 """
 
 import dataclasses
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
+
+from safeadmit_drake.laws.redundancy import (
+    POSTURE_DAMPING,
+    POSTURE_STIFFNESS,
+    SINGULAR_TOLERANCE,
+    posture_acceleration,
+    redundant_joint_acceleration,
+)
 
 
 @dataclasses.dataclass
 class TaskSpaceState:
-    """Kinematics and dynamics of the arm at one state."""
+    """Kinematics and dynamics of the arm at one state.
+
+    ``posture_acceleration`` is the null-space posture term ``v̇₀`` (``None``
+    when the arm is not redundant or has no posture term).
+    """
 
     position: np.ndarray
     velocity: np.ndarray
@@ -21,6 +40,7 @@ class TaskSpaceState:
     mass_matrix: np.ndarray
     bias_force: np.ndarray
     v: np.ndarray
+    posture_acceleration: np.ndarray | None = None
 
 
 class TaskSpaceModel:
@@ -34,9 +54,30 @@ class TaskSpaceModel:
         Frame whose origin is the end-effector point ξ.
     axes : sequence of int
         World axes (0 = x, 1 = y, 2 = z) that form the task space.
+    nominal_posture : array_like, optional
+        ``q_nom`` of the null-space posture term
+        ``v̇₀ = -K_p (q - q_nom) - K_d v``. Required when the arm is redundant
+        (more joints than task axes): without a posture term the null-space
+        motion is uncontrolled and drifts. Typically the initial joint
+        positions, which also keeps the end-effector orientation close to
+        its initial one. Ignored when the number of joints equals the number
+        of task axes (the null space is empty).
+    posture_stiffness : float or array_like
+        ``K_p`` in 1/s² (default 25). Pass 0 together with
+        ``posture_damping=0`` for no posture term.
+    posture_damping : float or array_like
+        ``K_d`` in 1/s (default 10, critical damping for ``K_p = 25``).
     """
 
-    def __init__(self, plant, frame_name="end_effector", axes=(0, 1)):
+    def __init__(
+        self,
+        plant,
+        frame_name="end_effector",
+        axes=(0, 1),
+        nominal_posture=None,
+        posture_stiffness=POSTURE_STIFFNESS,
+        posture_damping=POSTURE_DAMPING,
+    ):
         self.plant = plant
         self.context = plant.CreateDefaultContext()
         self.frame = plant.GetFrameByName(frame_name)
@@ -44,6 +85,24 @@ class TaskSpaceModel:
         self.axes = np.asarray(axes, dtype=int)
         self.num_positions = plant.num_positions()
         self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
+        self.redundant = plant.num_velocities() > len(self.axes)
+        self.nominal_posture = None
+        self.posture_stiffness = posture_stiffness
+        self.posture_damping = posture_damping
+        if self.redundant:
+            if nominal_posture is None:
+                raise ValueError(
+                    f"the arm has {plant.num_velocities()} joints for {len(self.axes)} task axes: "
+                    "pass nominal_posture for the null-space posture term"
+                )
+            if plant.num_positions() != plant.num_velocities():
+                raise ValueError("the posture term needs as many positions as velocities")
+            nominal_posture = np.asarray(nominal_posture, dtype=float)
+            if nominal_posture.shape != (self.num_positions,):
+                raise ValueError(
+                    f"nominal_posture has shape {nominal_posture.shape}, expected ({self.num_positions},)"
+                )
+            self.nominal_posture = nominal_posture
 
     def evaluate(self, x):
         """All task-space terms at plant state ``x = [q; v]``."""
@@ -62,17 +121,75 @@ class TaskSpaceModel:
         if self._has_gravity:
             bias = bias - plant.CalcGravityGeneralizedForces(ctx)
         v = x[self.num_positions :]
-        return TaskSpaceState(p[self.axes], J @ v, J, Jdot_v, M, bias, v)
+        state = TaskSpaceState(p[self.axes], J @ v, J, Jdot_v, M, bias, v)
+        if self.nominal_posture is not None:
+            state.posture_acceleration = posture_acceleration(
+                x[: self.num_positions],
+                v,
+                self.nominal_posture,
+                self.posture_stiffness,
+                self.posture_damping,
+            )
+        return state
+
+    def orientation(self, q):
+        """Rotation ``R`` of the end-effector frame in world at joint positions ``q``."""
+        self.plant.SetPositions(self.context, q)
+        return self.plant.CalcRelativeTransform(self.context, self.world, self.frame).rotation()
 
     @staticmethod
-    def computed_torque(state, u, f_ext):
-        """``τ = M v̇ + C q̇ + G - Jᵀ f_ext`` with ``v̇ = J⁺(u - J̇q̇)`` (eq.controlinput)."""
+    def orientation_drift(rotation, initial_rotation):
+        """Angle in radians of ``R R₀ᵀ``, in ``[0, π]``.
+
+        Parameters
+        ----------
+        rotation, initial_rotation : RotationMatrix or (3, 3) array_like
+            ``R(t)`` and ``R(0)``.
+        """
+        R = rotation.matrix() if isinstance(rotation, RotationMatrix) else np.asarray(rotation)
+        R0 = (
+            initial_rotation.matrix()
+            if isinstance(initial_rotation, RotationMatrix)
+            else np.asarray(initial_rotation)
+        )
+        relative = R @ R0.T
+        # atan2 of |axis-sine| and cosine: accurate at small and large angles alike.
+        skew = np.array(
+            [
+                relative[2, 1] - relative[1, 2],
+                relative[0, 2] - relative[2, 0],
+                relative[1, 0] - relative[0, 1],
+            ]
+        )
+        return float(np.arctan2(0.5 * np.linalg.norm(skew), 0.5 * (np.trace(relative) - 1.0)))
+
+    @staticmethod
+    def computed_torque(state, u, f_ext, singular_tolerance=SINGULAR_TOLERANCE):
+        """``τ = M v̇ + C q̇ + G - Jᵀ f_ext`` (eq.controlinput).
+
+        ``v̇ = J⁻¹ (u - J̇ q̇)`` for a square ``J``; for a redundant arm
+        ``v̇ = J̄ (u - J̇ q̇) + N v̇₀`` with ``J̄ = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹``,
+        ``N = I - J̄ J`` and ``v̇₀ = state.posture_acceleration``
+        (:func:`~safeadmit_drake.laws.redundancy.redundant_joint_acceleration`).
+        Either way ``ξ̈ = u``. With more task axes than joints ``v̇ = J⁺ (u - J̇ q̇)``
+        only in the least-squares sense.
+
+        Raises
+        ------
+        numpy.linalg.LinAlgError
+            At a kinematic singularity: ``det J = 0`` for the 2 × 2 case,
+            ``σ_min(J) < singular_tolerance`` for a redundant arm.
+        """
         J = state.jacobian
         rhs = u - state.bias_acceleration
         if J.shape == (2, 2):
             vdot = _solve_2x2(J, rhs)
         elif J.shape[0] == J.shape[1]:
             vdot = np.linalg.solve(J, rhs)
+        elif J.shape[0] < J.shape[1]:
+            vdot = redundant_joint_acceleration(
+                J, state.mass_matrix, rhs, state.posture_acceleration, singular_tolerance
+            )
         else:
             vdot = np.linalg.pinv(J) @ rhs
         return state.mass_matrix @ vdot + state.bias_force - J.T @ f_ext

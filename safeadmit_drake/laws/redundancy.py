@@ -1,0 +1,212 @@
+"""Task-space inverse of a redundant arm with a null-space posture term.
+
+The computed torque (eq.controlinput) ``τ = M v̇ + C q̇ + G - Jᵀ f_ext``
+linearises the arm to ``q̈ = v̇``; choosing ``v̇`` with ``J v̇ = u - J̇ q̇``
+gives ``ξ̈ = u``, the double integrator that the admittance law
+(eq.erroradmittance) is designed for. With ``n`` joints and ``m < n`` task
+axes that equation has an ``(n - m)``-dimensional family of solutions. This
+module picks
+
+``v̇ = J̄ (u - J̇ v) + N v̇₀``,  ``N = I - J̄ J``,
+
+with the dynamically consistent generalised inverse
+
+``J̄ = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹``
+
+and the posture acceleration
+
+``v̇₀ = -K_p (q - q_nom) - K_d v``.
+
+Why ``J̄`` rather than the plain pseudo-inverse ``J⁺ = Jᵀ (J Jᵀ)⁻¹``: both
+satisfy ``J J̄ = J J⁺ = I``, so either leaves ``ξ̈ = u`` exact, and both
+make ``N`` a projector onto the null space of ``J``. They differ in which
+solution they pick and along which direction ``N`` projects:
+
+* ``J̄ r`` is the solution of ``J v̇ = r`` of least kinetic-energy metric
+  ``v̇ᵀ M v̇`` (Gauss's least constraint), which does not depend on the
+  units or the parametrisation of the joints; ``J⁺ r`` minimises
+  ``‖v̇‖₂`` and does.
+* The torque ``M J̄ r = Jᵀ Λ r``, ``Λ = (J M⁻¹ Jᵀ)⁻¹``, is the
+  operational-space force ``Λ r`` mapped through ``Jᵀ``: the task part of
+  ``τ`` is a force at the end-effector, and the null-space part
+  ``M N v̇₀ = Nᵀ (M v̇₀)`` is filtered by ``Nᵀ = I - Jᵀ J̄ᵀ``, which is the
+  projector for which *any* torque ``Nᵀ τ₀`` gives no task acceleration
+  (``J M⁻¹ Nᵀ = 0``). That property holds for torques that do not go
+  through ``M v̇`` (e.g. friction compensation added later), which the
+  pseudo-inverse projector does not give.
+* ``M`` is already needed for ``τ``; the cost is a Cholesky factorisation
+  of ``M``, a thin QR of the ``n × m`` matrix ``L⁻¹ Jᵀ`` and an ``m × m``
+  triangular inverse.
+
+Singularities are not damped: a damped least-squares inverse would make
+``J v̇ ≠ u - J̇ v`` and so silently change the task dynamics the safety
+guarantees are proved for. Instead, when the smallest singular value of
+``J`` is below :data:`SINGULAR_TOLERANCE` a :class:`numpy.linalg.LinAlgError`
+is raised. Since ``M`` is positive definite, ``J M⁻¹ Jᵀ`` is singular
+exactly when ``J`` is.
+"""
+
+import numpy as np
+
+#: Default bound on the smallest singular value of the task Jacobian ``J``
+#: (metres per radian for a translational ``J``). Below it the arm is taken
+#: to be at a kinematic singularity. ``(J M⁻¹ Jᵀ)⁻¹`` grows as ``σ_min⁻²``, so
+#: at ``1e-6`` the task force would already be ``10¹²`` times its nominal size.
+SINGULAR_TOLERANCE = 1e-6
+
+#: Default null-space posture stiffness ``K_p`` in 1/s².
+POSTURE_STIFFNESS = 25.0
+
+#: Default null-space posture damping ``K_d`` in 1/s (``2 √K_p``: critical
+#: damping of ``ÿ + K_d ẏ + K_p y = 0``).
+POSTURE_DAMPING = 10.0
+
+
+def check_conditioning(jacobian, tol=SINGULAR_TOLERANCE):
+    """Smallest singular value of ``J``, or raise if it is below ``tol``.
+
+    Parameters
+    ----------
+    jacobian : (m, n) array_like
+        Task Jacobian ``J`` with ``m ≤ n``.
+    tol : float
+        Lower bound on ``σ_min(J)``.
+
+    Returns
+    -------
+    float
+        ``σ_min(J)``.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        If ``σ_min(J) < tol`` (a kinematic singularity).
+    """
+    sigma_min = float(np.linalg.svd(np.asarray(jacobian, dtype=float), compute_uv=False)[-1])
+    if not sigma_min >= tol:
+        raise np.linalg.LinAlgError(
+            f"singular configuration: smallest singular value of J is {sigma_min:.3g} < {tol:.3g}"
+        )
+    return sigma_min
+
+
+def dynamically_consistent_inverse(jacobian, mass_matrix, tol=SINGULAR_TOLERANCE):
+    """``J̄ = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹``, the inertia-weighted right inverse of ``J``.
+
+    Parameters
+    ----------
+    jacobian : (m, n) array_like
+        Task Jacobian ``J``, ``m ≤ n``.
+    mass_matrix : (n, n) array_like
+        Symmetric positive definite mass matrix ``M``.
+    tol : float
+        Lower bound on ``σ_min(J)``, see :func:`check_conditioning`.
+
+    Returns
+    -------
+    (n, m) ndarray
+        ``J̄``, with ``J J̄ = I``.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        At a kinematic singularity, or if ``M`` is not positive definite.
+    """
+    J = np.asarray(jacobian, dtype=float)
+    check_conditioning(J, tol)
+    # With M = L Lᵀ and L⁻¹ Jᵀ = Q R (thin QR), J M⁻¹ Jᵀ = Rᵀ R and
+    # J̄ = L⁻ᵀ Q R⁻ᵀ. This never forms J M⁻¹ Jᵀ, whose condition number is
+    # about cond(J)² cond(M), so J J̄ = I holds to a few ulps more.
+    chol = np.linalg.cholesky(np.asarray(mass_matrix, dtype=float))
+    Q, R = np.linalg.qr(np.linalg.solve(chol, J.T))
+    return np.linalg.solve(chol.T, Q @ np.linalg.inv(R).T)
+
+
+def null_space_projector(jacobian, generalized_inverse):
+    """``N = I - J̄ J``, the projector onto the null space of ``J`` along ``range(J̄)``.
+
+    ``J N = 0``, ``N J̄ = 0`` and ``N² = N`` whenever ``J J̄ = I``.
+
+    Parameters
+    ----------
+    jacobian : (m, n) array_like
+        Task Jacobian ``J``.
+    generalized_inverse : (n, m) array_like
+        A right inverse of ``J`` (``J̄`` or ``J⁺``).
+
+    Returns
+    -------
+    (n, n) ndarray
+    """
+    J = np.asarray(jacobian, dtype=float)
+    return np.eye(J.shape[1]) - np.asarray(generalized_inverse, dtype=float) @ J
+
+
+def posture_acceleration(q, v, nominal_posture, stiffness=POSTURE_STIFFNESS, damping=POSTURE_DAMPING):
+    """``v̇₀ = -K_p (q - q_nom) - K_d v``, the acceleration that holds a posture.
+
+    Projected by ``N`` it moves the arm only in the null space of ``J``, where
+    ``y = N (q - q_nom)`` obeys ``ÿ + K_d ẏ + K_p y = 0`` for a constant
+    ``J`` and ``M`` (see :func:`redundant_joint_acceleration`).
+
+    Parameters
+    ----------
+    q, v : (n,) array_like
+        Joint positions and velocities.
+    nominal_posture : (n,) array_like
+        ``q_nom``.
+    stiffness : float or (n,) array_like
+        ``K_p`` in 1/s².
+    damping : float or (n,) array_like
+        ``K_d`` in 1/s.
+
+    Returns
+    -------
+    (n,) ndarray
+    """
+    q = np.asarray(q, dtype=float)
+    return -np.asarray(stiffness) * (q - np.asarray(nominal_posture, dtype=float)) - np.asarray(
+        damping
+    ) * np.asarray(v, dtype=float)
+
+
+def redundant_joint_acceleration(jacobian, mass_matrix, task_rhs, posture=None, tol=SINGULAR_TOLERANCE):
+    """``v̇ = J̄ (u - J̇ v) + N v̇₀`` (eq.controlinput with a null-space term).
+
+    Evaluated as ``v̇ = v̇₀ + J̄ (r - J v̇₀)``, ``r = u - J̇ v``, which equals
+    ``J̄ r + (I - J̄ J) v̇₀`` and costs no ``n × n`` projector. Then
+    ``J v̇ = r``: the task acceleration ``ξ̈ = J v̇ + J̇ v`` is ``u`` for any
+    ``v̇₀``, so the error dynamics that eq.erroradmittance assigns are not
+    disturbed by the posture term.
+
+    Parameters
+    ----------
+    jacobian : (m, n) array_like
+        Task Jacobian ``J``, ``m ≤ n``.
+    mass_matrix : (n, n) array_like
+        Mass matrix ``M``.
+    task_rhs : (m,) array_like
+        ``r = u - J̇ v``, the commanded task acceleration less the bias
+        acceleration.
+    posture : (n,) array_like, optional
+        ``v̇₀``, e.g. from :func:`posture_acceleration`; ``None`` for none.
+    tol : float
+        Lower bound on ``σ_min(J)``.
+
+    Returns
+    -------
+    (n,) ndarray
+        ``v̇``.
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        At a kinematic singularity (``σ_min(J) < tol``).
+    """
+    J = np.asarray(jacobian, dtype=float)
+    r = np.asarray(task_rhs, dtype=float)
+    J_bar = dynamically_consistent_inverse(J, mass_matrix, tol)
+    if posture is None:
+        return J_bar @ r
+    vdot0 = np.asarray(posture, dtype=float)
+    return vdot0 + J_bar @ (r - J @ vdot0)

@@ -1,0 +1,132 @@
+import numpy as np
+import pytest
+
+from safeadmit_drake.laws.redundancy import (
+    SINGULAR_TOLERANCE,
+    check_conditioning,
+    dynamically_consistent_inverse,
+    null_space_projector,
+    posture_acceleration,
+    redundant_joint_acceleration,
+)
+
+
+def _random_arm(rng, m, n):
+    """A random full-rank Jacobian and a well-conditioned SPD mass matrix."""
+    J = rng.normal(size=(m, n))
+    A = rng.normal(size=(n, n))
+    M = A @ A.T + n * np.eye(n)
+    return J, M
+
+
+@pytest.mark.parametrize(("m", "n"), [(2, 3), (2, 4), (3, 7), (6, 7)])
+def test_task_acceleration_is_exact_whatever_the_posture_term(m, n):
+    """J v̇ = u - J̇ v for any v̇₀: the null-space term does not disturb ξ̈ = u."""
+    rng = np.random.default_rng(m * 10 + n)
+    for _ in range(50):
+        J, M = _random_arm(rng, m, n)
+        u, Jdot_v = rng.normal(size=(2, m))
+        vdot0 = 10.0 * rng.normal(size=n)
+        vdot = redundant_joint_acceleration(J, M, u - Jdot_v, vdot0)
+        np.testing.assert_allclose(J @ vdot, u - Jdot_v, rtol=0, atol=1e-12)
+        # ... and the posture term does reach the joints.
+        assert np.linalg.norm(vdot - redundant_joint_acceleration(J, M, u - Jdot_v)) > 1e-3
+
+
+def test_equals_inverse_plus_projected_posture():
+    """v̇₀ + J̄ (r - J v̇₀) is the stated J̄ r + N v̇₀."""
+    rng = np.random.default_rng(1)
+    J, M = _random_arm(rng, 3, 7)
+    r, vdot0 = rng.normal(size=3), rng.normal(size=7)
+    J_bar = dynamically_consistent_inverse(J, M)
+    N = null_space_projector(J, J_bar)
+    np.testing.assert_allclose(
+        redundant_joint_acceleration(J, M, r, vdot0), J_bar @ r + N @ vdot0, atol=1e-12
+    )
+
+
+def test_projector_structure():
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        J, M = _random_arm(rng, 3, 7)
+        J_bar = dynamically_consistent_inverse(J, M)
+        N = null_space_projector(J, J_bar)
+        np.testing.assert_allclose(J @ J_bar, np.eye(3), atol=1e-12)
+        np.testing.assert_allclose(J @ N, 0.0, atol=1e-12)
+        np.testing.assert_allclose(N @ J_bar, 0.0, atol=1e-12)
+        np.testing.assert_allclose(N @ N, N, atol=1e-12)
+        assert np.linalg.matrix_rank(N, tol=1e-9) == 4
+        # Dynamic consistency: M N is symmetric, so no torque Nᵀ τ₀ accelerates the task.
+        np.testing.assert_allclose(M @ N, (M @ N).T, atol=1e-10)
+        np.testing.assert_allclose(J @ np.linalg.solve(M, N.T), 0.0, atol=1e-12)
+        # The plain pseudo-inverse projector is not dynamically consistent for M ≠ I.
+        N_plain = null_space_projector(J, np.linalg.pinv(J))
+        assert np.abs(J @ np.linalg.solve(M, N_plain.T)).max() > 1e-3
+
+
+def test_inverse_is_the_least_kinetic_energy_solution():
+    rng = np.random.default_rng(3)
+    J, M = _random_arm(rng, 2, 4)
+    r = rng.normal(size=2)
+    J_bar = dynamically_consistent_inverse(J, M)
+    best = J_bar @ r
+    N = null_space_projector(J, J_bar)
+    for _ in range(100):
+        other = best + N @ rng.normal(size=4)
+        assert other @ M @ other >= best @ M @ best - 1e-12
+    # With M = I it is the Moore-Penrose pseudo-inverse.
+    np.testing.assert_allclose(dynamically_consistent_inverse(J, np.eye(4)), np.linalg.pinv(J), atol=1e-12)
+
+
+def test_posture_term_decays_the_null_space_error():
+    """With constant J, M and u = 0, y = N (q - q_nom) obeys ÿ + K_d ẏ + K_p y = 0."""
+    rng = np.random.default_rng(4)
+    J, M = _random_arm(rng, 2, 4)
+    q_nom = rng.normal(size=4)
+    kp, kd = 25.0, 10.0
+    N = null_space_projector(J, dynamically_consistent_inverse(J, M))
+    q0 = q_nom + rng.normal(size=4)
+    v0 = N @ rng.normal(size=4) + np.linalg.pinv(J) @ np.array([0.3, -0.2])
+
+    def f(x):
+        q, v = x[:4], x[4:]
+        vdot0 = posture_acceleration(q, v, q_nom, kp, kd)
+        return np.r_[v, redundant_joint_acceleration(J, M, np.zeros(2), vdot0)]
+
+    x, h = np.r_[q0, v0], 1e-3
+    for _ in range(2000):
+        k1 = f(x)
+        k2 = f(x + 0.5 * h * k1)
+        k3 = f(x + 0.5 * h * k2)
+        k4 = f(x + h * k3)
+        x = x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    t = 2.0
+    y0, ydot0 = N @ (q0 - q_nom), N @ v0
+    # Critically damped (K_d = 2 √K_p, ω = 5): y = (y0 + (ẏ0 + ω y0) t) e^{-ω t}.
+    y_exact = (y0 + (ydot0 + 5.0 * y0) * t) * np.exp(-5.0 * t)
+    np.testing.assert_allclose(N @ (x[:4] - q_nom), y_exact, atol=1e-9)
+    assert np.linalg.norm(N @ (x[:4] - q_nom)) < 2e-3 * np.linalg.norm(y0)
+    # The task coordinate J q moves at the constant task velocity, untouched.
+    np.testing.assert_allclose(J @ x[4:], J @ v0, atol=1e-12)
+    np.testing.assert_allclose(J @ x[:4], J @ (q0 + t * v0), atol=1e-9)
+
+
+def test_singular_jacobian_raises():
+    rng = np.random.default_rng(5)
+    _, M = _random_arm(rng, 2, 3)
+    row = rng.normal(size=3)
+    J = np.vstack([row, 2.0 * row])
+    with pytest.raises(np.linalg.LinAlgError, match="singular configuration: smallest singular value of J"):
+        redundant_joint_acceleration(J, M, np.ones(2), np.ones(3))
+
+
+def test_tolerance_bounds_the_smallest_singular_value():
+    U = np.linalg.qr(np.random.default_rng(6).normal(size=(3, 3)))[0]
+    J = np.c_[np.diag([1.0, 0.5, 3e-7]), np.zeros((3, 2))]
+    J = U @ J
+    with pytest.raises(np.linalg.LinAlgError, match=r"3e-07 < 1e-06"):
+        check_conditioning(J)
+    assert check_conditioning(J, tol=1e-7) == pytest.approx(3e-7)
+    assert SINGULAR_TOLERANCE == 1e-6
+    with pytest.raises(np.linalg.LinAlgError):
+        dynamically_consistent_inverse(np.full((2, 3), np.nan), np.eye(3))
