@@ -1,1 +1,6 @@
-"""URDF models shipped with safeadmit_drake (see ``safeadmit_drake.arm``)."""
+"""URDF models shipped with safeadmit_drake, the package ``safeadmit_drake`` of ``package://`` URLs."""
+
+import pathlib
+
+MODELS_FOLDER = pathlib.Path(__file__).parent
+"""The folder of the shipped models."""

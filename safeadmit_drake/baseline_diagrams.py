@@ -2,14 +2,13 @@
 
 Each ``add_*_controller(builder, scenario, env)`` validates its section of
 the scenario, adds one controller system connected to the shared ports of
-:class:`~safeadmit_drake.diagrams.Environment` and returns the
-:class:`~safeadmit_drake.diagrams.ControllerParts` it wants logged.
-``diagrams`` imports this module to fill ``CONTROLLER_BUILDERS``, so
-``ControllerParts`` is imported when a builder runs, not at import time.
+:class:`~safeadmit_drake.environment.Environment`, with its own task model
+of the arm, and returns the :class:`~safeadmit_drake.environment.ControllerParts`
+it wants logged.
 """
 
-from safeadmit_drake.arm import make_two_link_plant
 from safeadmit_drake.baseline_design import design_ablf, design_invariance, design_ppc
+from safeadmit_drake.environment import ControllerParts
 from safeadmit_drake.systems.ablf_controller import AblfController
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.systems.ppc_controller import PpcController
@@ -22,7 +21,7 @@ def add_invariance_controller(builder, scenario, env):
     design = design_invariance(scenario)
     cfg = scenario.invariance
     controller = InvarianceController(
-        make_two_link_plant(),
+        env.arm.task_model(env.initial_positions),
         *_admittance(scenario),
         design.bound,
         gamma=cfg.gamma,
@@ -39,7 +38,7 @@ def add_ablf_controller(builder, scenario, env):
     design = design_ablf(scenario)
     cfg = scenario.ablf
     controller = AblfController(
-        make_two_link_plant(),
+        env.arm.task_model(env.initial_positions),
         *_admittance(scenario),
         design.bound,
         kappa1=cfg.kappa1,
@@ -57,7 +56,7 @@ def add_ppc_controller(builder, scenario, env):
     design = design_ppc(scenario)
     cfg = scenario.ppc
     controller = PpcController(
-        make_two_link_plant(),
+        env.arm.task_model(env.initial_positions),
         *_admittance(scenario),
         design.bound,
         rho_initial=cfg.rho_initial,
@@ -81,8 +80,6 @@ def _admittance(scenario):
 
 
 def _connect(builder, env, name, controller, design, extra_logs):
-    from safeadmit_drake.diagrams import ControllerParts
-
     builder.AddNamedSystem(name, controller)
     builder.Connect(env.plant_state, controller.GetInputPort("plant_state"))
     builder.Connect(env.interaction_force, controller.GetInputPort("interaction_force"))

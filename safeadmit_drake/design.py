@@ -25,9 +25,9 @@ from safeadmit_drake.laws.lyapunov import (
     common_lyapunov_function,
     is_common_lyapunov,
 )
+from safeadmit_drake.laws.switching import SWITCHING_LAWS
 from safeadmit_drake.scenario_domains import check_scenario
 from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS
-from safeadmit_drake.systems.switched_reference_model import SWITCHING_LAWS
 
 INTEGRATION_SCHEMES = (
     "runge_kutta2",
@@ -44,10 +44,6 @@ INTEGRATION_SCHEMES = (
 a SceneGraph with contact, and ``velocity_implicit_euler``, under which the arm does not
 respond to the interaction force (max h -0.14 m, ISE 1e-6 where every other scheme gives
 4.5e-4 on the first 11 s of ``paper-tracking``)."""
-
-ARM_TASK_AXES = {"two-link": 2, "single-link": 1}
-"""Task axes of each arm a scenario can name: the two-link arm's tip (x, y),
-the single link's angle θ."""
 
 
 @dataclasses.dataclass
@@ -79,21 +75,14 @@ def task_bound(scenario):
 
 
 def validate_common(scenario):
-    """Checks every controller needs: field domains and limits, sizes, arm, force, box."""
+    """Checks every controller needs: field domains and limits, sizes, force, box (not the arm's)."""
     check_scenario(scenario)
     m = len(scenario.desired_position)
-    if scenario.arm not in ARM_TASK_AXES:
-        raise ScenarioError("arm", f"expected one of {list(ARM_TASK_AXES)}, got {scenario.arm!r}")
-    axes = ARM_TASK_AXES[scenario.arm]
-    if m != axes:
-        raise ScenarioError("desired_position", f"the {scenario.arm} arm has {axes} task axes, got {m}")
     if scenario.simulator.integration_scheme not in INTEGRATION_SCHEMES:
         raise ScenarioError(
             "simulator.integration_scheme",
             f"expected one of {list(INTEGRATION_SCHEMES)}, got {scenario.simulator.integration_scheme!r}",
         )
-    if scenario.elbow not in ("up", "down"):
-        raise ScenarioError("elbow", f"expected 'up' or 'down', got {scenario.elbow!r}")
     adm = scenario.admittance
     for name in ("mass", "damping", "stiffness"):
         _require_size(f"admittance.{name}", getattr(adm, name), m)

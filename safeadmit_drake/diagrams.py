@@ -1,72 +1,48 @@
-"""Diagram builders: the two-link arm, its environment and a controller.
+"""Diagram builders: an arm, its environment and a controller.
 
-``build_diagram(scenario, controller)`` wires::
+``build_diagram(scenario, controller)`` makes the scenario's arm
+(:func:`safeadmit_drake.arms.make_arm`) and builds its loop. A continuous
+arm (any URDF arm) is wired here::
 
     InteractionForce ─f_ext─┬──────────────▶ controller ──τ──▶ MultibodyPlant
     Disturbance ──d──▶ Adder ─▶ EndEffectorForce ───────────────▲   │
                                                                     q, v
-and logs the signals the controller exposes. Controllers are registered by
+and the single-link testbed, whose controller is sampled, in
+:mod:`safeadmit_drake.single_link_diagram`. Both log the signals the
+controller exposes at every simulator step. Controllers are registered by
 name in :data:`CONTROLLER_BUILDERS`; each adds its systems, connects them
 to the shared ports and returns the ports it wants logged.
 """
 
-import dataclasses
-
-import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import Adder, LogVectorOutput
 
-from safeadmit_drake.arm import add_two_link_arm, make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.arms import make_arm
+from safeadmit_drake.arms.urdf_arm import TASK_FRAME
 from safeadmit_drake.baseline_diagrams import (
     add_ablf_controller,
     add_invariance_controller,
     add_ppc_controller,
 )
 from safeadmit_drake.design import design_proposed, validate_common
+from safeadmit_drake.environment import (
+    ControllerParts,
+    DiagramHandles,
+    Environment,
+    add_disturbance,
+    add_interaction_force,
+)
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.scenario_domains import check_scenario
+from safeadmit_drake.single_link_diagram import SINGLE_LINK_CONTROLLER_BUILDERS, build_single_link_diagram
 from safeadmit_drake.systems.adaptive_gain import AdaptiveGain
-from safeadmit_drake.systems.disturbance import Disturbance
 from safeadmit_drake.systems.end_effector_force import EndEffectorForce
-from safeadmit_drake.systems.interaction_force import InteractionForce
 from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceModel
 from safeadmit_drake.systems.task_space_admittance_controller import (
     TaskSpaceAdmittanceController,
 )
 from safeadmit_drake.visualization import add_meshcat_visualization
-
-
-@dataclasses.dataclass
-class Environment:
-    """Shared ports every controller connects to."""
-
-    plant: MultibodyPlant
-    plant_state: object
-    actuation: object
-    interaction_force: object
-
-
-@dataclasses.dataclass
-class ControllerParts:
-    """What a controller builder returns: its systems and the ports to log.
-
-    ``logged`` must contain ``task_state`` (E = [ξ - ξ_d; ξ̇]) and
-    ``actuation``; ``reference_state`` is logged when present.
-    """
-
-    systems: dict
-    logged: dict
-
-
-@dataclasses.dataclass
-class DiagramHandles:
-    """The built diagram's parts, for simulation and inspection."""
-
-    plant: MultibodyPlant
-    controller: ControllerParts
-    loggers: dict
-    initial_positions: np.ndarray
-    view: object = None
 
 
 def add_proposed_controller(builder, scenario, env):
@@ -94,7 +70,8 @@ def add_proposed_controller(builder, scenario, env):
     controller = builder.AddNamedSystem(
         "task_space_admittance_controller",
         TaskSpaceAdmittanceController(
-            make_two_link_plant(), adm.mass, adm.damping, adm.stiffness, scenario.desired_position
+            env.arm.task_model(env.initial_positions), adm.mass, adm.damping, adm.stiffness,
+            scenario.desired_position,
         ),
     )
     builder.Connect(env.interaction_force, reference.GetInputPort("interaction_force"))
@@ -128,35 +105,6 @@ CONTROLLER_BUILDERS = {
 """Controller name -> ``add(builder, scenario, env) -> ControllerParts``."""
 
 
-def add_interaction_force(builder, force):
-    """The scenario's :class:`InteractionForce` source."""
-    if force.profile == "table":
-        system = InteractionForce.from_table(force.times, force.values)
-    else:
-        system = InteractionForce(force.amplitude, force.profile)
-    return builder.AddNamedSystem("interaction_force", system)
-
-
-def add_disturbance(builder, dist, size):
-    """The scenario's :class:`Disturbance`, or a zero source when disabled."""
-    if not dist.enabled:
-        return builder.AddNamedSystem("disturbance", ConstantVectorSource(np.zeros(size)))
-    return builder.AddNamedSystem(
-        "disturbance",
-        Disturbance(
-            dist.gain,
-            sine_amplitude=dist.sine_amplitude,
-            sine_frequency=dist.sine_frequency,
-            random_amplitude=dist.random_amplitude,
-            start=dist.start,
-            end=dist.end,
-            sample_rate=dist.sample_rate,
-            seed=dist.seed,
-            hold=dist.hold,
-        ),
-    )
-
-
 def build_diagram(scenario, controller="proposed", meshcat=None):
     """Build the closed loop of ``scenario`` with the named controller.
 
@@ -168,42 +116,52 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
     -------
     diagram : Diagram
     handles : DiagramHandles
-    """
-    if scenario.arm != "two-link":  # the single link; its builder rejects unknown arms
-        from safeadmit_drake.single_link_diagram import build_single_link_diagram
 
-        return build_single_link_diagram(scenario, controller)
-    if controller not in CONTROLLER_BUILDERS:
+    Raises
+    ------
+    ScenarioError
+        Naming the field at fault, before any system is built.
+    """
+    check_scenario(scenario)  # field domains first, so the arm is made from finite values
+    arm = make_arm(scenario)
+    validate_common(scenario)
+    builders = SINGLE_LINK_CONTROLLER_BUILDERS if arm.sampled else CONTROLLER_BUILDERS
+    if controller not in builders:
         raise ScenarioError(
-            "controllers",
-            f"unknown controller {controller!r}; known: {sorted(CONTROLLER_BUILDERS)}",
+            "controllers", f"unknown controller {controller!r}; known: {sorted(builders)}"
         )
-    validate_common(scenario)  # before any system is built from the scenario
+    if arm.sampled:
+        return build_single_link_diagram(scenario, controller, arm)
+    return _build_continuous_diagram(scenario, controller, arm, meshcat)
+
+
+def _build_continuous_diagram(scenario, controller, arm, meshcat):
     builder = DiagramBuilder()
     if meshcat is None:
         plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
     else:
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
-    add_two_link_arm(plant)
+    arm.add_to(plant)
     plant.Finalize()
-    q0 = two_link_inverse_kinematics(scenario.desired_position, scenario.elbow)
+    q0 = arm.initial_positions(scenario.desired_position)
     plant.SetDefaultPositions(q0)
 
     m = len(scenario.desired_position)
     force = add_interaction_force(builder, scenario.force)
     disturbance = add_disturbance(builder, scenario.disturbance, m)
     total = builder.AddNamedSystem("total_end_effector_force", Adder(2, m))
-    applied = builder.AddNamedSystem("end_effector_force", EndEffectorForce(plant))
+    applied = builder.AddNamedSystem("end_effector_force", EndEffectorForce(plant, TASK_FRAME, arm.axes))
     builder.Connect(force.get_output_port(), total.get_input_port(0))
     builder.Connect(disturbance.get_output_port(), total.get_input_port(1))
     builder.Connect(total.get_output_port(), applied.GetInputPort("force"))
     builder.Connect(applied.GetOutputPort("spatial_force"), plant.get_applied_spatial_force_input_port())
 
     env = Environment(
-        plant=plant,
+        arm=arm,
         plant_state=plant.get_state_output_port(),
         actuation=plant.get_actuation_input_port(),
         interaction_force=force.get_output_port(),
+        initial_positions=q0,
     )
     parts = CONTROLLER_BUILDERS[controller](builder, scenario, env)
     view = None
@@ -212,6 +170,7 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
     logged = {
         "interaction_force": force.get_output_port(),
         "disturbance": disturbance.get_output_port(),
+        "plant_state": plant.get_state_output_port(),
         **parts.logged,
     }
     loggers = {name: LogVectorOutput(port, builder) for name, port in logged.items()}  # every step
@@ -219,4 +178,4 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
         logger.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}")
-    return diagram, DiagramHandles(plant, parts, loggers, q0, view)
+    return diagram, DiagramHandles(plant, parts, loggers, q0, arm, view)

@@ -23,10 +23,6 @@ def _shade_stiff_mode(ax, t, mode):
         ax.axvspan(t[start], t[min(stop, t.size - 1)], color="tab:red", alpha=0.12, lw=0)
 
 
-def _unit(scenario):
-    return "rad" if scenario.arm == "single-link" else "m"
-
-
 def plot_tracking(result, scenario, path):
     """ξ_i, ξ_ri and the bound ±k_ci(t) per task axis (the paper's tracking figure)."""
     t = result.time
@@ -51,7 +47,7 @@ def plot_tracking(result, scenario, path):
             ax.plot(t, k[:, i] - envelope, "k:", lw=1, label="k_c - D̄")
         if "mode" in result.signals:
             _shade_stiff_mode(ax, t, result.signals["mode"][:, i])
-        ax.set_ylabel(f"axis {i + 1} ({_unit(scenario)})")
+        ax.set_ylabel(f"axis {i + 1} ({result.task_unit})")
         ax.legend(loc="lower right", fontsize=8, ncol=4)
     axes[-1, 0].set_xlabel("time (s)")
     axes[0, 0].set_title(f"{scenario.name}: {result.controller} (shaded: stiff mode)")
@@ -109,7 +105,7 @@ def plot_comparison(results, scenario, path_trajectory, path_control):
     t = results[0].time
     ax.plot(t, bound.evaluate(t)[0][:, 0], "k", lw=1, label="bound k_c1")
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(f"ξ1 ({_unit(scenario)})")
+    ax.set_ylabel(f"ξ1 ({results[0].task_unit})")
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path_trajectory, dpi=120)

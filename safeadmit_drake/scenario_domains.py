@@ -7,10 +7,10 @@ gives infinity a meaning. Each check is written as ``not (low <= x <= high)``
 so that NaN fails it. :func:`check_scenario` applies the domains and then
 the resource limits, which bound a run's time and memory:
 
-- ``duration / simulator.max_step_size`` simulator steps at the least, and,
-  on the single link, ``duration × hardware.control_rate`` controller
-  updates, each at most ``max_steps``; the Simulator also stops a run that
-  takes more than ``max_steps`` steps (:mod:`safeadmit_drake.simulate`);
+- ``duration / simulator.max_step_size`` simulator steps at the least, at
+  most ``max_steps`` (a sampled arm bounds its controller updates too,
+  :mod:`safeadmit_drake.arms`); the Simulator also stops a run that takes
+  more than ``max_steps`` steps (:mod:`safeadmit_drake.simulate`);
 - at most :data:`MAX_LOG_SAMPLES` samples of the saved time series;
 - at most :data:`MAX_DISTURBANCE_SAMPLES` disturbance samples;
 - at most :data:`MAX_FORCE_TABLE_ROWS` rows of a force table.
@@ -156,6 +156,13 @@ FIELD_DOMAINS = {
     "log_period": _positive(3600.0, "s"),
     "witness_accuracy": Domain(1e-12, 1.0),
     "max_steps": Domain(1, 10_000_000, integer=True),
+    "arm.end_effector_point": _symmetric(1e3, "m"),
+    "arm.task_origin": _symmetric(1e3, "m"),
+    "arm.gravity": _symmetric(1e3, "m/s²"),
+    "arm.initial_positions": _symmetric(1e3),
+    "arm.initial_guess": _symmetric(1e3),
+    "arm.posture_stiffness": _nonnegative(1e6, "1/s²"),
+    "arm.posture_damping": _nonnegative(1e6, "1/s"),
 }
 """Dotted field path -> :class:`Domain` of its value (of each element, for a list)."""
 
@@ -175,11 +182,17 @@ def numeric_fields(node, prefix=""):
 
 
 def numeric_paths(cls, prefix=""):
-    """The dotted path of every numeric field of the schema ``cls`` (from its types, not values)."""
+    """The dotted path of every numeric field of the schema ``cls`` (from its types, not values).
+
+    A union of dataclasses (``arm``) contributes the fields of each variant.
+    """
     for name, hint in field_hints(cls).items():
         path = f"{prefix}{name}"
+        variants = [arg for arg in typing.get_args(hint) if field_hints(arg)]
         if field_hints(hint):
             yield from numeric_paths(hint, f"{path}.")
+        elif variants:
+            yield from dict.fromkeys(p for variant in variants for p in numeric_paths(variant, f"{path}."))
         elif _is_numeric_hint(hint):
             yield path
 
@@ -228,13 +241,6 @@ def _check_limits(scenario):
         if rows > MAX_FORCE_TABLE_ROWS:
             raise ScenarioError(
                 f"force.{name}", f"{rows} rows exceed the limit of {MAX_FORCE_TABLE_ROWS}"
-            )
-    if scenario.arm == "single-link":
-        updates = scenario.duration * scenario.hardware.control_rate
-        if updates > steps:
-            raise ScenarioError(
-                "hardware.control_rate",
-                f"duration × control_rate = {updates:.4g} controller updates exceeds max_steps = {steps}",
             )
     period = scenario.invariance.sample_period
     if "invariance" in scenario.controllers and period > 0 and scenario.duration / period > steps:

@@ -13,6 +13,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
+from safeadmit_drake.arms.config import ArmConfig, UrdfArm
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import check_scenario, field_hints
 
@@ -159,12 +160,12 @@ class PpcConfig:
 
 @dataclasses.dataclass
 class HardwareConfig:
-    """The single-link experiment (``arm: single-link``; eq.hardwareeq).
+    """The single-link experiment (``arm: !SingleLinkArm {}``; eq.hardwareeq).
 
     ``inertia``, ``damping``, ``torque_constant`` and ``link_length`` are the
     controller's and observer's model of the testbed (``J_eq``, ``B_eq``,
     ``A_m``, ``l``); the simulated link always has the identified values of
-    :mod:`safeadmit_drake.single_link`, so changing these studies model
+    :mod:`safeadmit_drake.arms.single_link_arm`, so changing these studies model
     error. The controller runs at ``control_rate`` (Hz) with its voltage
     held between samples and clipped to ``±voltage_limit`` by the amplifier.
     Sensors: an encoder with ``encoder_counts`` per revolution and a
@@ -206,10 +207,9 @@ class Scenario:
     name: str = "paper-tracking"
     description: str = "The paper's main simulation: time-varying box, proposed controller."
     duration: float = 30.0
-    arm: str = "two-link"
+    arm: ArmConfig = dataclasses.field(default_factory=lambda: UrdfArm(initial_guess=[0.0, 1.0]))  # elbow up
     controllers: list[str] = dataclasses.field(default_factory=lambda: ["proposed"])
     desired_position: list[float] = dataclasses.field(default_factory=lambda: [0.1, 0.2])
-    elbow: str = "up"
     bound: BoundConfig = dataclasses.field(default_factory=BoundConfig)
     admittance: AdmittanceConfig = dataclasses.field(default_factory=AdmittanceConfig)
     force: ForceConfig = dataclasses.field(default_factory=ForceConfig)
@@ -308,14 +308,14 @@ def _source_text(source):
 
 def _is_mapping(text):
     try:
-        return isinstance(yaml.safe_load(text), dict)
+        return isinstance(_load_yaml(text), dict)
     except yaml.YAMLError:
         return True  # malformed YAML: the overlay reports where
 
 
 def _sets_name(text):
     try:
-        data = yaml.safe_load(text)
+        data = _load_yaml(text)
     except yaml.YAMLError:
         return False
     return isinstance(data, dict) and "name" in data
@@ -331,17 +331,64 @@ def apply_override(scenario, item):
         value = text
     else:
         try:
-            value = yaml.safe_load(text)
+            value = _load_yaml(text)
         except yaml.YAMLError:
             raise ScenarioError(path, f"malformed value {text!r}") from None
         if typing.get_origin(hint) is list and not isinstance(value, list):
             raise ScenarioError(path, f"expected a list such as [1.0, 0.0], got {text!r}")
         if field_hints(hint) and not isinstance(value, dict):
             raise ScenarioError(path, f"expected a mapping of fields, got {text!r}")
+        variants = [arg.__name__ for arg in typing.get_args(hint) if field_hints(arg)]
+        if variants and not isinstance(value, dict):
+            raise ScenarioError(path, f"expected a tagged mapping such as !{variants[0]} {{}}, got {text!r}")
+    keys = path.split(".")
+    tags = _union_tags(scenario, keys)
+    if typing.get_origin(hint) is typing.Union and text.lstrip().startswith("!"):
+        tags[-1] = text.split()[0].split("{")[0]  # the variant the value names
     nested = value
-    for key in reversed(path.split(".")):
-        nested = {key: nested}
-    return _overlay(scenario, yaml.safe_dump(nested), path)
+    for depth in reversed(range(len(keys))):
+        nested = {keys[depth]: _Tagged(tags[depth], nested) if tags[depth] else nested}
+    return _overlay(scenario, yaml.dump(nested, Dumper=_TaggingDumper), path)
+
+
+class _TagTolerantLoader(yaml.SafeLoader):
+    """A YAML loader that reads a tagged mapping (``!UrdfArm {…}``) as a plain mapping."""
+
+
+_TagTolerantLoader.add_multi_constructor(
+    "!", lambda loader, suffix, node: loader.construct_mapping(node, deep=True)
+)
+
+
+def _load_yaml(text):
+    """The data of YAML ``text``, with the tags that name a union's variant read through."""
+    return yaml.load(text, Loader=_TagTolerantLoader)
+
+
+class _Tagged(dict):
+    """A mapping written with a YAML tag: the variant of a union field such as ``arm``."""
+
+    def __init__(self, tag, mapping):
+        super().__init__(mapping)
+        self.tag = tag
+
+
+class _TaggingDumper(yaml.SafeDumper):
+    pass
+
+
+_TaggingDumper.add_representer(_Tagged, lambda dumper, data: dumper.represent_mapping(data.tag, dict(data)))
+
+
+def _union_tags(scenario, keys):
+    """Per key of a path, the tag of the current variant where the path goes below a union field."""
+    tags, node = [], scenario
+    for depth, key in enumerate(keys):
+        hint = field_hints(type(node))[key]
+        node = getattr(node, key)
+        below = depth < len(keys) - 1
+        tags.append(f"!{type(node).__name__}" if below and typing.get_origin(hint) is typing.Union else None)
+    return tags
 
 
 def field_type(scenario, path):
@@ -360,7 +407,7 @@ def field_type(scenario, path):
 
 def _overlay(scenario, text, field):
     try:
-        yaml.safe_load(text)
+        _load_yaml(text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

@@ -51,7 +51,8 @@ class SimulationResult:
     resampled every ``log_period``. Names are those the controller logs
     (``task_state``, ``actuation``, …) plus ``interaction_force`` and
     ``disturbance``. ``sim_time_s`` is the time reached: the horizon, or
-    ``failure.time``.
+    ``failure.time``. ``task_unit`` is the unit of the task axes (m, or
+    rad for an angle).
     """
 
     controller: str
@@ -66,6 +67,7 @@ class SimulationResult:
     design: object = None
     extra: dict = dataclasses.field(default_factory=dict)
     failure: RunFailure = None
+    task_unit: str = "m"
 
     @property
     def realtime_factor(self):
@@ -130,6 +132,9 @@ def simulate(scenario, controller="proposed", meshcat=None):
     if reference is not None and hasattr(reference, "switch_events"):
         events = reference.switch_events(reference.GetMyContextFromRoot(context))
     extra = handles.controller.systems.get("extra")
+    figures = {}
+    if failure is None:
+        figures = {**handles.arm.figures(step_signals), **(extra(log_time, signals) if extra else {})}
     return SimulationResult(
         controller=controller,
         time=log_time,
@@ -141,8 +146,9 @@ def simulate(scenario, controller="proposed", meshcat=None):
         sim_time_s=reached,
         num_steps=simulator.get_num_steps_taken(),
         design=handles.controller.systems.get("design"),
-        extra=extra(log_time, signals) if extra is not None and failure is None else {},
+        extra=figures,
         failure=failure,
+        task_unit=handles.arm.unit,
     )
 
 

@@ -19,8 +19,6 @@ controller receives the observer's ``f̂`` (or the true force, when
 ``measured_velocity`` and the controller's own signals.
 """
 
-import dataclasses
-
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
@@ -33,11 +31,13 @@ from pydrake.systems.primitives import (
     Saturation,
 )
 
+from safeadmit_drake.arms.single_link_arm import LINK_LENGTH, TORQUE_CONSTANT
 from safeadmit_drake.baseline_design import design_ablf, design_invariance, design_ppc
 from safeadmit_drake.design import design_proposed, validate_common
-from safeadmit_drake.diagrams import (
+from safeadmit_drake.environment import (
     ControllerParts,
     DiagramHandles,
+    SampledEnvironment,
     add_disturbance,
     add_interaction_force,
 )
@@ -47,7 +47,6 @@ from safeadmit_drake.laws.ablf import ablf_command
 from safeadmit_drake.laws.admittance import admittance_command
 from safeadmit_drake.laws.invariance_control import invariance_command
 from safeadmit_drake.laws.ppc import performance_function, ppc_command
-from safeadmit_drake.single_link import LINK_LENGTH, TORQUE_CONSTANT, add_single_link_arm
 from safeadmit_drake.systems.encoder import Encoder
 from safeadmit_drake.systems.residual_observer import ResidualObserver
 from safeadmit_drake.systems.single_link_baseline_controller import SingleLinkBaselineController
@@ -55,16 +54,6 @@ from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkPr
 from safeadmit_drake.systems.tachometer import Tachometer
 
 FORCE_FEEDBACK = ("estimate", "true")
-
-
-@dataclasses.dataclass
-class SingleLinkEnvironment:
-    """Ports a single-link controller connects to."""
-
-    measured_angle: object
-    measured_velocity: object
-    force: object
-    voltage: object
 
 
 def validate_hardware(scenario):
@@ -220,11 +209,14 @@ SINGLE_LINK_CONTROLLER_BUILDERS = {
     "ablf": add_single_link_ablf_controller,
     "ppc": add_single_link_ppc_controller,
 }
-"""Controller name -> ``add(builder, scenario, env: SingleLinkEnvironment) -> ControllerParts``."""
+"""Controller name -> ``add(builder, scenario, env: SampledEnvironment) -> ControllerParts``."""
 
 
-def build_single_link_diagram(scenario, controller="proposed"):
+def build_single_link_diagram(scenario, controller, arm):
     """Build the single-link closed loop of ``scenario`` with the named controller.
+
+    ``arm`` is the scenario's :class:`~safeadmit_drake.arms.SingleLinkArmModel`;
+    ``controller`` a name in :data:`SINGLE_LINK_CONTROLLER_BUILDERS`.
 
     Returns
     -------
@@ -235,16 +227,10 @@ def build_single_link_diagram(scenario, controller="proposed"):
         series resampled every ``log_period``.
     """
     hw = validate_hardware(scenario)
-    if controller not in SINGLE_LINK_CONTROLLER_BUILDERS:
-        raise ScenarioError(
-            "controllers",
-            f"unknown controller {controller!r} for the single link; "
-            f"known: {sorted(SINGLE_LINK_CONTROLLER_BUILDERS)}",
-        )
     period = 1.0 / hw.control_rate
     builder = DiagramBuilder()
     plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
-    add_single_link_arm(plant)
+    arm.add_to(plant)
     plant.Finalize()
     q0 = np.asarray(scenario.desired_position, dtype=float)
     plant.SetDefaultPositions(q0)
@@ -291,7 +277,7 @@ def build_single_link_diagram(scenario, controller="proposed"):
         if hw.force_feedback == "estimate"
         else force.get_output_port()
     )
-    env = SingleLinkEnvironment(
+    env = SampledEnvironment(
         measured_angle=encoder.GetOutputPort("measured_angle"),
         measured_velocity=tachometer.GetOutputPort("measured_velocity"),
         force=feedback,
@@ -320,4 +306,4 @@ def build_single_link_diagram(scenario, controller="proposed"):
         return hardware_summary(log_time, force, estimate, steps, period)
 
     parts.systems.update(observer=observer, encoder=encoder, tachometer=tachometer, extra=extra)
-    return diagram, DiagramHandles(plant, parts, loggers, q0)
+    return diagram, DiagramHandles(plant, parts, loggers, q0, arm)

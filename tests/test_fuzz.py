@@ -39,8 +39,12 @@ EXAMPLES = int(os.environ.get("SAFEADMIT_FUZZ_EXAMPLES", "60"))
 RANDOM = os.environ.get("SAFEADMIT_FUZZ_RANDOM") == "1"
 
 CHOICES = {
-    "arm": ["two-link", "single-link"],
-    "elbow": ["up", "down"],
+    "arm.model": [
+        "package://safeadmit_drake/two_link_arm.urdf",
+        "package://safeadmit_drake/spatial_3dof_arm.urdf",
+        "/nonexistent.urdf",
+    ],
+    "arm.end_effector_frame": ["end_effector", "tool", "hand"],
     "force.profile": ["paper-smooth", "paper-literal", "table"],
     "disturbance.hold": ["first_order", "zero_order"],
     "proposed.switching_law": ["hysteresis", "literal", "off"],

@@ -4,6 +4,7 @@ import math
 
 import pytest
 
+from safeadmit_drake.arms import make_arm
 from safeadmit_drake.cli import main
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import (
@@ -25,7 +26,7 @@ def test_every_numeric_field_of_the_schema_has_a_domain():
     # No field unchecked, and no domain for a field that is gone.
     assert set(numeric_paths(Scenario)) == set(FIELD_DOMAINS)
     visited = {path for path, _ in numeric_fields(load_scenario("paper-tracking", overrides=TABLE))}
-    assert visited == set(FIELD_DOMAINS) - {"proposed.envelope"}  # null by default
+    assert visited == set(FIELD_DOMAINS) - {"proposed.envelope", "arm.initial_positions"}  # null, empty
 
 
 @pytest.mark.parametrize("name", scenario_names())
@@ -40,6 +41,8 @@ def _override(path, value):
     for key in path.split("."):
         current = getattr(current, key)
     if isinstance(current, list):
+        if not current:
+            return f"{path}=[{value}]"
         if isinstance(current[0], list):
             return f"{path}=[[{value}, 0], [0, 0]]"
         rest = ", ".join(str(item) for item in current[1:])
@@ -96,8 +99,9 @@ def test_limits_bound_a_run_in_time_and_memory(overrides, field, limit):
 
 
 def test_the_single_link_controller_updates_are_bounded():
+    scenario = load_scenario("hardware-single-link", overrides=["hardware.control_rate=1e5", "duration=100"])
     with pytest.raises(ScenarioError) as info:
-        load_scenario("hardware-single-link", overrides=["hardware.control_rate=1e5", "duration=100"])
+        make_arm(scenario)
     assert info.value.field == "hardware.control_rate" and "max_steps" in info.value.message
 
 

@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 
+from safeadmit_drake.arms import SingleLinkArm
 from safeadmit_drake.diagrams import build_diagram
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
-from safeadmit_drake.single_link_diagram import build_single_link_diagram
 
 BOUND = 0.25
 
@@ -31,13 +31,13 @@ def compliant_run():
 
 def test_scenario_is_the_papers_experiment():
     scenario = load_scenario("hardware-single-link")
-    assert scenario.arm == "single-link"
+    assert isinstance(scenario.arm, SingleLinkArm)
     assert scenario.desired_position == [0.0]
     assert scenario.bound.offset == [BOUND]
     assert (scenario.proposed.compliant.stiffness, scenario.proposed.compliant.damping) == ([5.0], [8.0])
     assert (scenario.proposed.stiff.stiffness, scenario.proposed.stiff.damping) == ([20.0], [25.0])
     assert scenario.hardware.tachometer_noise == 0.05
-    _, handles = build_single_link_diagram(scenario)
+    _, handles = build_diagram(scenario)
     # D̄ = 0.05 × max(1/5, β(5, 8), 1/20, β(20, 25)) = 0.05/5 (eq.errorset).
     assert handles.controller.systems["design"].envelope == pytest.approx(0.01)
 
@@ -99,7 +99,7 @@ def test_voltage_is_clipped_by_the_amplifier():
 @pytest.mark.parametrize("feedback", ["true", "estimate"])
 def test_force_feedback_selects_the_controllers_force(feedback):
     scenario = load_scenario("hardware-single-link", overrides=[f"hardware.force_feedback={feedback}"])
-    diagram, handles = build_single_link_diagram(scenario)
+    diagram, handles = build_diagram(scenario)
     context = diagram.CreateDefaultContext()
     context.SetTime(15.0)
     systems = handles.controller.systems
@@ -122,6 +122,7 @@ def test_force_feedback_selects_the_controllers_force(feedback):
         ("hardware.tachometer_noise=-0.1", "hardware.tachometer_noise"),
         ("desired_position=[0.0, 0.1]", "desired_position"),
         ("arm=three-link", "arm"),
+        ("arm=!UrdfArm {}", "desired_position"),
         ("proposed.stiff.stiffness=[5.0]", "proposed.stiff"),
         ("hardware.control_rate=.nan", "hardware.control_rate"),
         ("hardware.noise_seed=-1", "hardware.noise_seed"),

@@ -7,14 +7,20 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce, MultibodyPlan
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 
-from safeadmit_drake.arm import LINK_LENGTHS, make_two_link_plant
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.redundancy import dynamically_consistent_inverse, null_space_projector
 from safeadmit_drake.task_space import TaskSpaceModel
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
+
+LINK_LENGTHS = (0.3, 0.3)
+"""``l1, l2`` of the simulation study (m), for the closed forms."""
 
 
 def test_computed_torque_linearises_to_xi_ddot_equals_u():
     """eq.controlinput: with τ applied and f_ext acting, the tip accelerates at u."""
-    plant = make_two_link_plant()
+    plant = TWO_LINK.make_plant()
     model = TaskSpaceModel(plant)
     rng = np.random.default_rng(5)
     for _ in range(50):
@@ -29,7 +35,7 @@ def test_computed_torque_linearises_to_xi_ddot_equals_u():
 
 
 def test_task_velocity_is_the_jacobian_times_joint_velocity():
-    plant = make_two_link_plant()
+    plant = TWO_LINK.make_plant()
     model = TaskSpaceModel(plant)
     q, v, h = np.array([0.3, 1.2]), np.array([0.4, -0.7]), 1e-7
     now = model.evaluate(np.r_[q, v])
@@ -57,7 +63,7 @@ def _craig_two_link_torque(q, v, u, f, masses=(1.5, 1.0), lengths=LINK_LENGTHS):
 
 def test_two_link_torque_is_the_cramer_formula_bit_for_bit_and_the_closed_form():
     """n = m: no null-space term, the 2 × 2 Cramer path unchanged, posture arguments ignored."""
-    plant = make_two_link_plant()
+    plant = TWO_LINK.make_plant()
     plain = TaskSpaceModel(plant)
     with_posture = TaskSpaceModel(plant, nominal_posture=[0.1, 0.2], posture_stiffness=99.0)
     rng = np.random.default_rng(11)
@@ -79,7 +85,7 @@ def test_two_link_torque_is_the_cramer_formula_bit_for_bit_and_the_closed_form()
 
 
 def test_two_link_singular_jacobian_still_raises():
-    model = TaskSpaceModel(make_two_link_plant())
+    model = TaskSpaceModel(TWO_LINK.make_plant())
     state = model.evaluate(np.array([0.4, 0.0, 0.0, 0.0]))
     state.jacobian[1] = state.jacobian[0]
     with pytest.raises(np.linalg.LinAlgError, match="singular Jacobian"):

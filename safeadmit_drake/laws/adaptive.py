@@ -8,22 +8,33 @@ def adaptation_matrix(adaptation_rate, B_a, P):
     return np.asarray(adaptation_rate, dtype=float)[:, None] * (B_a.T @ P)
 
 
-def adaptive_gain_rate(adaptation_rate, B_a, P, e_a, E):
-    """``K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ`` (eq.Kuplaw), an ``m × 2m`` matrix.
+def switched_gain_rates(adaptation, e_a, E, mode):
+    """``K̇_1, K̇_2`` under switching: eq.Kuplaw on the active rows only.
+
+    Row ``i`` of ``K_{p_i}`` (the row :func:`active_gain` applies) follows
+    ``K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ`` (eq.Kuplaw); the rows of the inactive mode are
+    frozen, as the theorem's "Γ_p following the switching rule" asks.
 
     Parameters
     ----------
-    adaptation_rate : array_like, shape (m,)
-        Diagonal of ``Γ``.
-    B_a : ndarray, shape (2m, m)
-    P : ndarray, shape (2m, 2m)
-        Common quadratic Lyapunov function of the reference modes.
+    adaptation : ndarray, shape (m, 2m)
+        ``Γ B_aᵀ 𝒫`` (:func:`adaptation_matrix`).
     e_a : ndarray, shape (2m,)
         Tracking error ``E - E_r``.
     E : ndarray, shape (2m,)
         Error state ``[e; ė]`` of the arm.
+    mode : array_like, shape (m,)
+        Mode ``p_i ∈ {1, 2}`` of each axis.
+
+    Returns
+    -------
+    ndarray, shape (2, m, 2m)
+        The rates of ``K_1`` and ``K_2``, zero on the inactive rows.
     """
-    return -np.outer(adaptation_matrix(adaptation_rate, B_a, P) @ e_a, E)
+    rate = -np.outer(adaptation @ e_a, E)
+    rates = np.zeros((2,) + rate.shape)
+    rates[_active_rows(mode)] = rate
+    return rates
 
 
 def active_gain(estimates, mode):
@@ -36,8 +47,13 @@ def active_gain(estimates, mode):
     mode : array_like, shape (m,)
         Mode ``p_i ∈ {1, 2}`` of each axis.
     """
-    rows = np.arange(estimates.shape[1])
-    return estimates[np.asarray(mode, dtype=int) - 1, rows, :]
+    return estimates[_active_rows(mode)]
+
+
+def _active_rows(mode):
+    """Index ``(p_i - 1, i)`` of each axis's row in the stacked ``[K_1, K_2]``."""
+    mode = np.asarray(mode, dtype=int)
+    return mode - 1, np.arange(mode.size)
 
 
 def per_axis_lyapunov(P_axis, m):

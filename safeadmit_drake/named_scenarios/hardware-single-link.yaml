@@ -1,6 +1,6 @@
 # The SRV02 single-link experiment in simulation.
 description: "The single-link experiment in simulation: 1 kHz controller, noisy sensors, estimated force."
-arm: single-link
+arm: !SingleLinkArm {}
 duration: 30.0
 controllers: [proposed]
 desired_position: [0.0]

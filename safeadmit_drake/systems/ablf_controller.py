@@ -23,7 +23,7 @@ class AblfController(BaselineController):
 
     Parameters
     ----------
-    plant, virtual_mass, damping, stiffness, desired_position, bound
+    task_model, virtual_mass, damping, stiffness, desired_position, bound
         As :class:`BaselineController`.
     kappa1, kappa2, beta : float
         Gains ``κ₁, κ₂`` and ``β`` of the law.
@@ -37,7 +37,7 @@ class AblfController(BaselineController):
 
     def __init__(
         self,
-        plant,
+        task_model,
         virtual_mass,
         damping,
         stiffness,
@@ -55,7 +55,7 @@ class AblfController(BaselineController):
             return k - margin, k_dot, k_ddot
 
         super().__init__(
-            plant,
+            task_model,
             virtual_mass,
             damping,
             stiffness,

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix
+from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix, switched_gain_rates
 
 GAIN_INITIALIZATIONS = ("nominal", "zero")
 
@@ -14,7 +14,7 @@ class AdaptiveGain(LeafSystem):
     Only the estimate of the active mode integrates
     ``K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ`` (eq.Kuplaw), row by row: row ``i`` belongs to
     axis ``i`` and follows that axis's mode ``p_i``; the inactive rows are
-    frozen, as the theorem's "Γ_p following the switching rule" asks. The
+    frozen (:func:`~safeadmit_drake.laws.adaptive.switched_gain_rates`). The
     applied gain takes row ``i`` from ``K_{p_i}``.
 
     Input ports: ``task_state`` E (2m), ``reference_state`` E_r (2m),
@@ -39,7 +39,6 @@ class AdaptiveGain(LeafSystem):
         _, m, n = K0.shape
         self._shape = K0.shape
         self._adaptation = adaptation_matrix(adaptation_rate, np.asarray(B_a), np.asarray(P))
-        self._rows = np.arange(m)
         self._E = self.DeclareVectorInputPort("task_state", n)
         self._E_r = self.DeclareVectorInputPort("reference_state", n)
         self._mode = self.DeclareVectorInputPort("mode", m)
@@ -61,9 +60,6 @@ class AdaptiveGain(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         E = self._E.Eval(context)
-        # eq.Kuplaw, K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ, with the constant factor precomputed.
-        rate = -np.outer(self._adaptation @ (E - self._E_r.Eval(context)), E)
-        mode = self._mode.Eval(context).astype(int)
-        rates = np.zeros(self._shape)
-        rates[mode - 1, self._rows, :] = rate
+        e_a = E - self._E_r.Eval(context)
+        rates = switched_gain_rates(self._adaptation, e_a, E, self._mode.Eval(context))
         derivatives.get_mutable_vector().SetFromVector(rates.ravel())

@@ -18,6 +18,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
+from safeadmit_drake.laws.admittance import admittance_reference_acceleration
 from safeadmit_drake.laws.soft_clip import soft_clip
 from safeadmit_drake.task_space import TaskSpaceModel
 
@@ -35,8 +36,8 @@ class BaselineController(LeafSystem):
 
     Parameters
     ----------
-    plant : MultibodyPlant
-        A finalized plant of the arm (the controller's own model).
+    task_model : TaskSpaceModel
+        The task-space model of the arm on the controller's own plant.
     virtual_mass, damping, stiffness : array_like, shape (m,)
         Diagonals of ``M_a``, ``D_a``, ``K_a``.
     desired_position : array_like, shape (m,)
@@ -52,7 +53,7 @@ class BaselineController(LeafSystem):
 
     def __init__(
         self,
-        plant,
+        task_model,
         virtual_mass,
         damping,
         stiffness,
@@ -60,10 +61,10 @@ class BaselineController(LeafSystem):
         bound,
         clip_bound=None,
         clip_band=0.0,
-        axes=(0, 1),
     ):
         super().__init__()
-        self._model = TaskSpaceModel(plant, axes=axes)
+        self._model = task_model
+        plant = task_model.plant
         self._mass = np.asarray(virtual_mass, dtype=float)
         self._damping = np.asarray(damping, dtype=float)
         self._stiffness = np.asarray(stiffness, dtype=float)
@@ -134,9 +135,13 @@ class BaselineController(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        e_m, e_m_dot = x[: self._m], x[self._m :]
-        accel = (self._f.Eval(context) - self._damping * e_m_dot - self._stiffness * e_m) / self._mass
-        derivatives.get_mutable_vector().SetFromVector(np.concatenate([e_m_dot, accel]))
+        accel = self._admittance_acceleration(context, x)
+        derivatives.get_mutable_vector().SetFromVector(np.concatenate([x[self._m :], accel]))
+
+    def _admittance_acceleration(self, context, x):
+        """``ë_m`` of the plain admittance reference at ``E_m = x`` (eq.admittance)."""
+        m, f = self._m, self._f.Eval(context)
+        return admittance_reference_acceleration(x[:m], x[m:], f, self._mass, self._damping, self._stiffness)
 
     def _calc_kinematics(self, context):
         kin = self._model.evaluate(self._x.Eval(context))
@@ -147,7 +152,7 @@ class BaselineController(LeafSystem):
         x = context.get_continuous_state_vector().CopyToVector()
         m = self._m
         e_m, e_m_dot = x[:m], x[m:]
-        accel = (self._f.Eval(context) - self._damping * e_m_dot - self._stiffness * e_m) / self._mass
+        accel = self._admittance_acceleration(context, x)
         if self._clip_bound is None:
             return self._xi_d + e_m, e_m_dot, accel
         c, c_dot, c_ddot = self._clip_bound(context.get_time())

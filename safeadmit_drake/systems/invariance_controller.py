@@ -40,7 +40,7 @@ class InvarianceController(BaselineController):
 
     Parameters
     ----------
-    plant, virtual_mass, damping, stiffness, desired_position, bound
+    task_model, virtual_mass, damping, stiffness, desired_position, bound
         As :class:`BaselineController`.
     gamma : float
         Braking deceleration ``γ < 0``.
@@ -56,7 +56,7 @@ class InvarianceController(BaselineController):
 
     def __init__(
         self,
-        plant,
+        task_model,
         virtual_mass,
         damping,
         stiffness,
@@ -68,7 +68,7 @@ class InvarianceController(BaselineController):
         sample_period=0.0,
         blend_band=None,
     ):
-        super().__init__(plant, virtual_mass, damping, stiffness, desired_position, bound)
+        super().__init__(task_model, virtual_mass, damping, stiffness, desired_position, bound)
         self._gamma = float(gamma)
         self._pull_back = float(pull_back)
         self._margin = float(margin)

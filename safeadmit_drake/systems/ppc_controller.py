@@ -36,7 +36,7 @@ class PpcController(BaselineController):
 
     Parameters
     ----------
-    plant, virtual_mass, damping, stiffness, desired_position, bound
+    task_model, virtual_mass, damping, stiffness, desired_position, bound
         As :class:`BaselineController`.
     rho_initial, rho_final, decay_rate : float
         ``ρ₀, ρ_∞, l`` of ``ρ(t) = (ρ₀ - ρ_∞) e^{-l t} + ρ_∞``.
@@ -53,7 +53,7 @@ class PpcController(BaselineController):
 
     def __init__(
         self,
-        plant,
+        task_model,
         virtual_mass,
         damping,
         stiffness,
@@ -81,7 +81,7 @@ class PpcController(BaselineController):
                 return k - rho - margin, k_dot - rho_dot, k_ddot - rho_ddot
 
         super().__init__(
-            plant,
+            task_model,
             virtual_mass,
             damping,
             stiffness,

@@ -13,7 +13,7 @@ import time
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from safeadmit_drake.laws.admittance import admittance_matrices
+from safeadmit_drake.laws.admittance import admittance_matrices, admittance_reference_acceleration
 from safeadmit_drake.laws.computed_voltage import computed_voltage
 from safeadmit_drake.laws.soft_clip import soft_clip
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
@@ -88,7 +88,7 @@ class SingleLinkBaselineController(LeafSystem):
     def _tracked_reference(self, t, E_m, f):
         m = self._m
         e_m, e_m_dot = E_m[:m], E_m[m:]
-        accel = (f - self._damping * e_m_dot - self._stiffness * e_m) / self._mass
+        accel = admittance_reference_acceleration(e_m, e_m_dot, f, self._mass, self._damping, self._stiffness)
         if self._clip_bound is None:
             return self._xi_d + e_m, e_m_dot, accel
         c, c_dot, c_ddot = self._clip_bound(t)

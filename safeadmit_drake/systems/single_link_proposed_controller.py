@@ -12,26 +12,20 @@ exactly (zero-order-hold discretization), so the invariance argument of
 the continuous design holds from sample to sample.
 """
 
+import itertools
 import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from safeadmit_drake.laws.adaptive import active_gain, adaptive_gain_rate
-from safeadmit_drake.laws.admittance import admittance_command
+from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix, switched_gain_rates
+from safeadmit_drake.laws.admittance import admittance_command, mode_matrix
 from safeadmit_drake.laws.computed_voltage import computed_voltage
-from safeadmit_drake.laws.invariance import (
-    axis_invariance_value,
-    box_axis_terms,
-    literal_indicator_value,
-)
+from safeadmit_drake.laws.invariance import axis_invariance_value
+from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
-from safeadmit_drake.systems.switched_reference_model import (
-    SWITCHING_LAWS,
-    SwitchEvent,
-    SwitchLog,
-)
+from safeadmit_drake.systems.switched_reference_model import SwitchEvent, SwitchLog
 
 
 class SingleLinkProposedController(LeafSystem):
@@ -42,8 +36,10 @@ class SingleLinkProposedController(LeafSystem):
 
     1. ``Φ_max`` of the reference ``E_r,k`` against ``|θ_r| ≤ k_c - D̄``
        (eq.Phidef with the stiff mode's braking ``γ``) updates the mode
-       ``p`` by the switching law, as in :class:`SwitchedReferenceModel`
-       (``hysteresis``, ``literal`` or ``off``); a change is recorded as a
+       ``p`` by the switching law
+       (:meth:`~safeadmit_drake.laws.switching.SwitchingLaw.next_mode`:
+       ``hysteresis``, ``literal`` or ``off``, as in
+       :class:`SwitchedReferenceModel`); a change is recorded as a
        :class:`SwitchEvent` at ``t_k``;
     2. ``u_c = K_p E + f̂`` (eq:control), ``u`` of eq.erroradmittance and
        ``V = (J_eq u + B_eq ω - l f̂)/A_m`` (eq.hardwareeq inverted), held
@@ -95,30 +91,23 @@ class SingleLinkProposedController(LeafSystem):
         hysteresis=1e-3,
     ):
         super().__init__()
-        if switching_law not in SWITCHING_LAWS:
-            raise ValueError(f"unknown switching law {switching_law!r}")
+        self._law = SwitchingLaw(switching_law, hysteresis)
         self._xi_d = np.asarray(desired_position, dtype=float)
         m = self._xi_d.size
         self._m = m
         self._mass, self._adm_damping, self._adm_stiffness = (np.asarray(a, dtype=float) for a in admittance)
         self._J, self._B, self._A_m, self._l = (float(v) for v in link)
         self._period = float(period)
-        self._gamma = np.asarray(adaptation_rate, dtype=float)
-        self._B_a = design.B_a
-        self._P = design.P
-        self._bound = design.bound
-        self._envelope = design.envelope
-        self._law = switching_law
-        self._epsilon = float(hysteresis)
+        self._adaptation = adaptation_matrix(adaptation_rate, design.B_a, design.P)
         self._shape = design.initial_estimates.shape
-        modes = (design.A_1, design.A_2)
-        self._stiff_stiffness = -np.diag(design.A_2[m:, :m])
-        self._inv_mass = 1.0 / self._mass
-        self._A_d, self._B_d = [], []
-        for A in modes:
-            A_d, B_d = zero_order_hold(A, design.B_a, self._period)
-            self._A_d.append(A_d)
-            self._B_d.append(B_d)
+        self._box = ReferenceBox.from_arrays(
+            design.bound, design.envelope, -np.diag(design.A_2[m:, :m]), self._mass, self._xi_d
+        )
+        # One sample of eq.refmodels, exact for f held, for every mode vector p (2^m of them).
+        self._steps = {
+            mode: zero_order_hold(mode_matrix(mode, design.A_1, design.A_2), design.B_a, self._period)
+            for mode in itertools.product((1, 2), repeat=m)
+        }
         self._step_times = []
 
         self._theta = self.DeclareVectorInputPort("measured_angle", m)
@@ -146,30 +135,6 @@ class SingleLinkProposedController(LeafSystem):
             },
         )
 
-    def _next_mode(self, t, E_r, f, i, mode):
-        """``(mode, Φ_max, guard)`` of axis ``i`` after the switching law at time ``t``."""
-        k, k_dot, k_ddot = self._bound.evaluate_axis(t, i)
-        terms = box_axis_terms(
-            E_r[i],
-            E_r[self._m + i],
-            self._inv_mass[i] * f[i],
-            self._stiff_stiffness[i],
-            self._xi_d[i],
-            k - self._envelope,
-            k_dot,
-            k_ddot,
-        )
-        phi = axis_invariance_value(*terms)
-        if self._law == "off":
-            return 1, phi, phi
-        if self._law == "literal":
-            guard = literal_indicator_value(*terms)
-            return (1 if guard <= 0.0 else 2), phi, guard
-        if mode == 1:
-            return (2 if phi >= 0.0 else 1), phi, phi
-        guard = phi + self._epsilon
-        return (1 if guard <= 0.0 else 2), phi, guard
-
     def _update(self, context, state):
         start = time.perf_counter()
         t = context.get_time()
@@ -179,13 +144,16 @@ class SingleLinkProposedController(LeafSystem):
         f = self._force.Eval(context)
         E_r = context.get_discrete_state(self._reference).get_value()
         mode = context.get_discrete_state(self._mode).get_value().astype(int)
-        estimates = context.get_discrete_state(self._estimates).get_value().reshape(self._shape).copy()
+        estimates = context.get_discrete_state(self._estimates).get_value().reshape(self._shape)
 
         log = state.get_mutable_abstract_state(int(self._log))
         phis = np.empty(m)
         new_mode = mode.copy()
         for i in range(m):
-            new_mode[i], phis[i], guard = self._next_mode(t, E_r, f, i, mode[i])
+            terms = self._box.axis_terms(t, i, E_r[i], E_r[m + i], f[i])
+            phis[i] = axis_invariance_value(*terms)
+            guard = self._law.guard(mode[i], *terms, phi=phis[i])
+            new_mode[i] = self._law.next_mode(mode[i], guard)
             if new_mode[i] != mode[i]:
                 event_record = SwitchEvent(t, i, int(mode[i]), int(new_mode[i]), float(phis[i]), float(guard))
                 log.set_value(SwitchLog(event_record, log.get_value()))
@@ -196,15 +164,11 @@ class SingleLinkProposedController(LeafSystem):
         u = admittance_command(E[:m], E[m:], u_c, self._mass, self._adm_damping, self._adm_stiffness)
         voltage = computed_voltage(u, omega, self._l * f, self._J, self._B, self._A_m)
 
-        rate = adaptive_gain_rate(self._gamma, self._B_a, self._P, E - E_r, E)
-        rows = np.arange(m)
-        estimates[new_mode - 1, rows, :] += self._period * rate
+        # One Euler step of eq.Kuplaw.
+        estimates = estimates + self._period * switched_gain_rates(self._adaptation, E - E_r, E, new_mode)
 
-        next_E_r = np.empty(2 * m)
-        for i in range(m):
-            p = new_mode[i] - 1
-            idx = [i, m + i]
-            next_E_r[idx] = self._A_d[p][np.ix_(idx, idx)] @ E_r[idx] + self._B_d[p][idx, i] * f[i]
+        A_d, B_d = self._steps[tuple(new_mode)]
+        next_E_r = A_d @ E_r + B_d @ f
 
         discrete = state.get_mutable_discrete_state()
         discrete.get_mutable_vector(self._reference).SetFromVector(next_E_r)

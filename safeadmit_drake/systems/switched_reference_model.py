@@ -4,21 +4,13 @@ Implements eq.refmodels, ``Ė_r = A_p E_r + B_a f_ext``, with one mode
 ``p_i ∈ {1, 2}`` per task axis: mode 1 compliant (``A_1``), mode 2 stiff
 (``A_2``). The reference is kept in the shrunken box ``|ξ_ri| ≤ η̄_i(t) =
 k_ci(t) - D̄`` by switching on the invariance function Φ of eq.Phidef
-(the paper's Φ_1 and set G_1 of eq.invariancefunc). Switching laws:
+(the paper's Φ_1 and set G_1 of eq.invariancefunc), under one of the laws
+of :class:`~safeadmit_drake.laws.switching.SwitchingLaw` (``hysteresis``,
+``literal`` or ``off``; eq.indicatorfn).
 
-``hysteresis`` (default)
-    Enter mode 2 when ``Φ_max,i`` crosses 0 upward; return to mode 1 when it
-    falls below ``-ε``. The invariance-control reading of eq.indicatorfn,
-    free of Zeno chattering.
-``literal``
-    eq.indicatorfn as printed: mode 1 exactly while ``Φ ≤ 0`` and ``ḣ ≤ 0``
-    for the nearer constraint. It chatters wherever ``ḣ`` changes sign.
-``off``
-    Mode 1 always (the plain admittance reference, no safety layer).
-
-Every transition is a Drake witness function with an unrestricted-update
-event, so the Simulator locates it in time; each is recorded as a
-:class:`SwitchEvent` in an abstract state.
+Every transition is a Drake witness function on the law's guard with an
+unrestricted-update event, so the Simulator locates it in time; each is
+recorded as a :class:`SwitchEvent` in an abstract state.
 """
 
 import dataclasses
@@ -32,14 +24,16 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
-from safeadmit_drake.laws.admittance import second_order_matrix
-from safeadmit_drake.laws.invariance import (
-    axis_invariance_value,
-    box_axis_terms,
-    literal_indicator_value,
+from safeadmit_drake.laws.admittance import (
+    input_matrix,
+    mode_matrix,
+    reference_model_rate,
+    second_order_matrix,
 )
+from safeadmit_drake.laws.invariance import axis_invariance_value
+from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
 
-SWITCHING_LAWS = ("hysteresis", "literal", "off")
+__all__ = ["SwitchEvent", "SwitchLog", "SwitchedReferenceModel"]
 
 _GUARD_CAP = 1e3
 """Finite stand-in for Φ = +∞ (no braking possible) inside a witness guard."""
@@ -125,29 +119,17 @@ class SwitchedReferenceModel(LeafSystem):
         hysteresis=1e-3,
     ):
         super().__init__()
-        if switching_law not in SWITCHING_LAWS:
-            raise ValueError(f"unknown switching law {switching_law!r}")
-        self._xi_d = np.asarray(desired_position, dtype=float)
-        m = self._xi_d.size
+        self._law = SwitchingLaw(switching_law, hysteresis)
+        xi_d = np.asarray(desired_position, dtype=float)
+        m = xi_d.size
         self._m = m
-        self._stiffness = np.array([compliant[0], stiff[0]], dtype=float)
-        self._damping = np.array([compliant[1], stiff[1]], dtype=float)
-        self._inv_mass = 1.0 / np.asarray(virtual_mass, dtype=float)
-        self._B_a = np.vstack([np.zeros((m, m)), np.diag(self._inv_mass)])
+        self._B_a = input_matrix(virtual_mass)
         # A_p of eq.refmodels for every mode vector p (2^m of them).
+        A_1, A_2 = second_order_matrix(*compliant), second_order_matrix(*stiff)
         self._mode_matrices = {
-            mode: second_order_matrix(
-                np.where(np.array(mode) > 1.5, self._stiffness[1], self._stiffness[0]),
-                np.where(np.array(mode) > 1.5, self._damping[1], self._damping[0]),
-            )
-            for mode in itertools.product((1.0, 2.0), repeat=m)
+            mode: mode_matrix(mode, A_1, A_2) for mode in itertools.product((1.0, 2.0), repeat=m)
         }
-        self._bound = bound
-        self._envelope = float(envelope)
-        self._epsilon = float(hysteresis)
-        self._axis_constants = list(
-            zip(self._inv_mass.tolist(), self._stiffness[1].tolist(), self._xi_d.tolist(), strict=True)
-        )
+        self._box = ReferenceBox.from_arrays(bound, envelope, stiff[0], virtual_mass, xi_d)
 
         self._force = self.DeclareVectorInputPort("interaction_force", m)
         state_index = self.DeclareContinuousState(m, m, 0)
@@ -163,22 +145,20 @@ class SwitchedReferenceModel(LeafSystem):
         )
 
         self._witnesses = {}
-        if switching_law == "off":
+        if not self._law.switches:
             return
-        guard = self._hysteresis_guard if switching_law == "hysteresis" else self._literal_guard
-        self._guard = guard
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize_mode)
         for i in range(m):
             self._witnesses[(i, 1)] = self.MakeWitnessFunction(
                 f"axis{i}_enters_stiff_mode",
                 WitnessFunctionDirection.kNegativeThenNonNegative,
-                lambda c, i=i: guard(c, i, 1),
+                lambda c, i=i: self._guard(c, i, 1),
                 UnrestrictedUpdateEvent(lambda c, e, s, i=i: self._switch(c, s, i, 1, 2)),
             )
             self._witnesses[(i, 2)] = self.MakeWitnessFunction(
                 f"axis{i}_returns_to_compliant_mode",
                 WitnessFunctionDirection.kPositiveThenNonPositive,
-                lambda c, i=i: guard(c, i, 2),
+                lambda c, i=i: self._guard(c, i, 2),
                 UnrestrictedUpdateEvent(lambda c, e, s, i=i: self._switch(c, s, i, 2, 1)),
             )
 
@@ -191,34 +171,29 @@ class SwitchedReferenceModel(LeafSystem):
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
         A = self._mode_matrices[tuple(context.get_discrete_state(0).get_value())]
-        f = self._force.Eval(context)
-        derivatives.get_mutable_vector().SetFromVector(A @ x + self._B_a @ f)
+        derivatives.get_mutable_vector().SetFromVector(
+            reference_model_rate(A, self._B_a, x, self._force.Eval(context))
+        )
 
     def axis_terms(self, context, i):
         """Upper and lower ``(h, ḣ, γ)`` of axis ``i`` (see ``box_axis_terms``)."""
         x = context.get_continuous_state_vector()
-        e_r, e_r_dot = x[i], x[self._m + i]
-        inv_mass, stiffness, xi_d = self._axis_constants[i]
-        force_accel = inv_mass * self._force.Eval(context)[i]
-        k, k_dot, k_ddot = self._bound.evaluate_axis(context.get_time(), i)
-        return box_axis_terms(e_r, e_r_dot, force_accel, stiffness, xi_d, k - self._envelope, k_dot, k_ddot)
+        f = self._force.Eval(context)[i]
+        return self._box.axis_terms(context.get_time(), i, x[i], x[self._m + i], f)
 
     def invariance_value(self, context, i):
         """``Φ_max`` of axis ``i`` (may be ``+inf``)."""
         return axis_invariance_value(*self.axis_terms(context, i))
 
-    def _hysteresis_guard(self, context, i, mode):
-        phi = min(self.invariance_value(context, i), _GUARD_CAP)
-        return phi if mode == 1 else phi + self._epsilon
-
-    def _literal_guard(self, context, i, mode):
-        return min(literal_indicator_value(*self.axis_terms(context, i)), _GUARD_CAP)
+    def _guard(self, context, i, mode):
+        """The switching law's guard of axis ``i`` in ``mode``, capped for the witness."""
+        return min(self._law.guard(mode, *self.axis_terms(context, i)), _GUARD_CAP)
 
     def _initialize_mode(self, context, state):
         """Start each axis in the mode its switching law asks for at t = 0."""
         mode = state.get_mutable_discrete_state().get_mutable_vector(0)
         for i in range(self._m):
-            mode[i] = 2.0 if self._guard(context, i, 1) > 0 else 1.0
+            mode[i] = float(self._law.next_mode(1, self._guard(context, i, 1)))
 
     def _switch(self, context, state, i, from_mode, to_mode):
         guard = self._guard(context, i, from_mode)

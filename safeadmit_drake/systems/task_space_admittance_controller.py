@@ -23,17 +23,18 @@ class TaskSpaceAdmittanceController(LeafSystem):
 
     Parameters
     ----------
-    plant : MultibodyPlant
-        A finalized plant of the arm (the controller's own model).
+    task_model : TaskSpaceModel
+        The task-space model of the arm on the controller's own plant.
     virtual_mass, damping, stiffness : array_like, shape (m,)
         Diagonals of ``M_a``, ``D_a``, ``K_a``.
     desired_position : array_like, shape (m,)
         ``ξ_d`` (constant, so ``ξ̈_d = 0``).
     """
 
-    def __init__(self, plant, virtual_mass, damping, stiffness, desired_position, axes=(0, 1)):
+    def __init__(self, task_model, virtual_mass, damping, stiffness, desired_position):
         super().__init__()
-        self._model = TaskSpaceModel(plant, axes=axes)
+        self._model = task_model
+        plant = task_model.plant
         self._mass = np.asarray(virtual_mass, dtype=float)
         self._damping = np.asarray(damping, dtype=float)
         self._stiffness = np.asarray(stiffness, dtype=float)

@@ -2,11 +2,14 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from safeadmit_drake.arm import make_two_link_plant, two_link_state
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
 from safeadmit_drake.systems.ablf_controller import AblfController
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
 
 XI_D = np.array([0.1, 0.2])
 MASS, DAMPING, STIFFNESS = np.ones(2), np.full(2, 15.0), np.full(2, 10.0)
@@ -16,7 +19,7 @@ MARGIN = 0.01
 
 def _controller():
     return AblfController(
-        make_two_link_plant(),
+        TWO_LINK.task_model(),
         MASS,
         DAMPING,
         STIFFNESS,
@@ -34,7 +37,7 @@ def _fixed(controller, xi, xi_dot, f, E_m, t=0.0):
     context = controller.CreateDefaultContext()
     context.SetTime(t)
     context.SetContinuousState(E_m)
-    controller.GetInputPort("plant_state").FixValue(context, two_link_state(xi, xi_dot))
+    controller.GetInputPort("plant_state").FixValue(context, TWO_LINK.state_at(xi, xi_dot))
     controller.GetInputPort("interaction_force").FixValue(context, f)
     return context
 

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.laws.adaptive import adaptive_gain_rate, per_axis_lyapunov
+from safeadmit_drake.laws.adaptive import adaptation_matrix, per_axis_lyapunov
 from safeadmit_drake.laws.admittance import admittance_matrices
 from safeadmit_drake.laws.lyapunov import PAPER_LYAPUNOV
 from safeadmit_drake.systems.adaptive_gain import AdaptiveGain
@@ -43,7 +43,7 @@ def test_only_the_active_modes_rows_integrate_the_law(mode):
     E_r = np.array([0.09, -0.04, 0.25, 0.1])
     context = _context(system, E, E_r, mode)
     rates = system.EvalTimeDerivatives(context).CopyToVector().reshape(2, 2, 4)
-    law = adaptive_gain_rate(GAMMA, B_A, P, E - E_r, E)
+    law = -np.outer(adaptation_matrix(GAMMA, B_A, P) @ (E - E_r), E)  # eq.Kuplaw
     for i in range(2):
         active = int(mode[i]) - 1
         np.testing.assert_allclose(rates[active, i], law[i])

@@ -2,12 +2,15 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from safeadmit_drake.arm import make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.systems.ablf_controller import AblfController
 from safeadmit_drake.systems.baseline_controller import BaselineController
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.systems.ppc_controller import PpcController
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
 
 XI_D = np.array([0.1, 0.2])
 MASS, DAMPING, STIFFNESS = np.ones(2), np.full(2, 15.0), np.full(2, 10.0)
@@ -15,12 +18,12 @@ BOUND = BoxBound.from_lists([0.25, 0.35], [0.01, 0.0], [-0.75, 0.0], [0.0, 0.0])
 COMMON = (MASS, DAMPING, STIFFNESS, XI_D, BOUND)
 
 BUILDERS = {
-    "invariance": lambda: InvarianceController(make_two_link_plant(), *COMMON, gamma=-2.0, pull_back=100.0),
+    "invariance": lambda: InvarianceController(TWO_LINK.task_model(), *COMMON, gamma=-2.0, pull_back=100.0),
     "ablf": lambda: AblfController(
-        make_two_link_plant(), *COMMON, kappa1=5.0, kappa2=20.0, beta=1e-3, margin=0.01, band=0.05
+        TWO_LINK.task_model(), *COMMON, kappa1=5.0, kappa2=20.0, beta=1e-3, margin=0.01, band=0.05
     ),
     "ppc": lambda: PpcController(
-        make_two_link_plant(), *COMMON, rho_initial=0.05, rho_final=0.01, decay_rate=1.0, k1=2.0, k2=20.0
+        TWO_LINK.task_model(), *COMMON, rho_initial=0.05, rho_final=0.01, decay_rate=1.0, k1=2.0, k2=20.0
     ),
 }
 
@@ -28,9 +31,9 @@ BUILDERS = {
 def _fixed(name, xi=(0.14, 0.21), xi_dot=(0.1, -0.05), f=(1.5, -0.3), E_m=(0.03, 0.01, 0.12, -0.04)):
     controller = BUILDERS[name]()
     context = controller.CreateDefaultContext()
-    plant = make_two_link_plant()
+    plant = TWO_LINK.make_plant()
     plant_context = plant.CreateDefaultContext()
-    plant.SetPositions(plant_context, two_link_inverse_kinematics(xi))
+    plant.SetPositions(plant_context, TWO_LINK.initial_positions(xi))
     J = _jacobian(plant, plant_context)
     x = np.r_[plant.GetPositions(plant_context), np.linalg.solve(J, xi_dot)]
     controller.GetInputPort("plant_state").FixValue(context, x)
@@ -54,7 +57,7 @@ def test_actuation_makes_the_task_acceleration_equal_the_command(name):
     controller, context, x = _fixed(name, f=f)
     tau = controller.GetOutputPort("actuation").Eval(context)
     u = controller.GetOutputPort("task_command").Eval(context)
-    plant = make_two_link_plant()
+    plant = TWO_LINK.make_plant()
     plant_context = plant.CreateDefaultContext()
     plant.SetPositionsAndVelocities(plant_context, x)
     J = _jacobian(plant, plant_context)

@@ -3,16 +3,19 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from safeadmit_drake.arm import add_two_link_arm, two_link_inverse_kinematics
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.systems.end_effector_force import EndEffectorForce
 from safeadmit_drake.task_space import TaskSpaceModel
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
 
 
 def test_applied_force_adds_jacobian_transpose_f_to_the_arm():
     force = np.array([1.5, -0.7])
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(0.0))
-    add_two_link_arm(plant)
+    TWO_LINK.add_to(plant)
     plant.Finalize()
     source = builder.AddSystem(ConstantVectorSource(force))
     applied = builder.AddSystem(EndEffectorForce(plant))
@@ -22,7 +25,7 @@ def test_applied_force_adds_jacobian_transpose_f_to_the_arm():
     builder.Connect(zero_torque.get_output_port(), plant.get_actuation_input_port())
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
-    q = two_link_inverse_kinematics([0.1, 0.2])
+    q = TWO_LINK.initial_positions([0.1, 0.2])
     plant_context = plant.GetMyMutableContextFromRoot(context)
     plant.SetPositions(plant_context, q)
     vdot = diagram.EvalTimeDerivatives(context).get_vector().CopyToVector()[2:]

@@ -2,13 +2,16 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from safeadmit_drake.arm import make_two_link_plant, two_link_state
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.admittance import admittance_command
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.laws.invariance_control import box_invariance_values
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
 from safeadmit_drake.systems.invariance_controller import InvarianceController
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
 
 XI_D = np.array([0.1, 0.2])
 MASS, DAMPING, STIFFNESS = np.ones(2), np.full(2, 15.0), np.full(2, 10.0)
@@ -18,7 +21,7 @@ GAMMA, MARGIN = -2.0, 1e-3
 
 def _controller(**options):
     return InvarianceController(
-        make_two_link_plant(),
+        TWO_LINK.task_model(),
         MASS,
         DAMPING,
         STIFFNESS,
@@ -34,7 +37,7 @@ def _controller(**options):
 def _fixed(controller, xi, xi_dot, f, t=0.0):
     context = controller.CreateDefaultContext()
     context.SetTime(t)
-    controller.GetInputPort("plant_state").FixValue(context, two_link_state(xi, xi_dot))
+    controller.GetInputPort("plant_state").FixValue(context, TWO_LINK.state_at(xi, xi_dot))
     controller.GetInputPort("interaction_force").FixValue(context, f)
     return context
 

@@ -2,12 +2,15 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from safeadmit_drake.arm import make_two_link_plant, two_link_state
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.laws.ppc import performance_function
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
 from safeadmit_drake.systems.ppc_controller import PpcController
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
 
 XI_D = np.array([0.1, 0.2])
 MASS, DAMPING, STIFFNESS = np.ones(2), np.full(2, 15.0), np.full(2, 10.0)
@@ -17,7 +20,7 @@ FUNNEL = (0.05, 0.01, 1.0)
 
 def _controller(reference="clipped"):
     return PpcController(
-        make_two_link_plant(),
+        TWO_LINK.task_model(),
         MASS,
         DAMPING,
         STIFFNESS,
@@ -34,7 +37,7 @@ def _fixed(controller, xi, E_m, t):
     context = controller.CreateDefaultContext()
     context.SetTime(t)
     context.SetContinuousState(E_m)
-    controller.GetInputPort("plant_state").FixValue(context, two_link_state(xi, np.zeros(2)))
+    controller.GetInputPort("plant_state").FixValue(context, TWO_LINK.state_at(xi, np.zeros(2)))
     controller.GetInputPort("interaction_force").FixValue(context, np.array([2.0, 0.0]))
     return context
 

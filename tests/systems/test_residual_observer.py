@@ -11,15 +11,17 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
+from safeadmit_drake.arms import SingleLinkArmModel
+from safeadmit_drake.arms.single_link_arm import DAMPING, INERTIA, LINK_LENGTH, TORQUE_CONSTANT
 from safeadmit_drake.laws.residual_observer import ramp_lag, residual_update
-from safeadmit_drake.single_link import (
-    DAMPING,
-    INERTIA,
-    LINK_LENGTH,
-    TORQUE_CONSTANT,
-    make_single_link_plant,
-)
+from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.systems.residual_observer import ResidualObserver
+
+
+def _single_link_plant():
+    """The simulated link of ``hardware-single-link``, alone in a finalized plant."""
+    return SingleLinkArmModel(load_scenario("hardware-single-link")).make_plant()
+
 
 T = 1e-3
 
@@ -31,7 +33,7 @@ def _observer(gain):
 def _closed_loop(gain, torque_source, voltage, duration):
     """Single-link plant under a held voltage and an external torque, observed."""
     builder = DiagramBuilder()
-    plant = builder.AddSystem(make_single_link_plant())
+    plant = builder.AddSystem(_single_link_plant())
     torque = builder.AddSystem(torque_source)
     volts = builder.AddSystem(ConstantVectorSource([voltage]))
     motor = builder.AddSystem(Gain(TORQUE_CONSTANT, 1))
@@ -127,7 +129,7 @@ def test_commit_uses_the_voltage_of_the_elapsed_interval(unrestricted):
     # No external torque: whatever event kind the controller updates by, the
     # residual stays at zero while the voltage jumps at every sample.
     builder = DiagramBuilder()
-    plant = builder.AddSystem(make_single_link_plant())
+    plant = builder.AddSystem(_single_link_plant())
     volts = builder.AddSystem(SteppedVoltage(unrestricted))
     motor = builder.AddSystem(Gain(TORQUE_CONSTANT, 1))
     joint = builder.AddSystem(Demultiplexer(2, 1))

@@ -4,31 +4,34 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from safeadmit_drake.arm import add_two_link_arm, make_two_link_plant, two_link_inverse_kinematics
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.admittance import admittance_command
 from safeadmit_drake.systems.end_effector_force import EndEffectorForce
 from safeadmit_drake.systems.task_space_admittance_controller import TaskSpaceAdmittanceController
 from safeadmit_drake.task_space import TaskSpaceModel
+
+TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
+"""The two-link arm of the simulation study, from its URDF."""
 
 XI_D = np.array([0.1, 0.2])
 MASS, DAMPING, STIFFNESS = np.ones(2), np.full(2, 15.0), np.full(2, 10.0)
 
 
 def _controller():
-    return TaskSpaceAdmittanceController(make_two_link_plant(), MASS, DAMPING, STIFFNESS, XI_D)
+    return TaskSpaceAdmittanceController(TWO_LINK.task_model(), MASS, DAMPING, STIFFNESS, XI_D)
 
 
 def test_ports_compute_the_admittance_law_and_computed_torque():
     controller = _controller()
     context = controller.CreateDefaultContext()
-    q = two_link_inverse_kinematics([0.15, 0.22])
+    q = TWO_LINK.initial_positions([0.15, 0.22])
     x = np.r_[q, 0.3, -0.2]
     K = np.hstack([-30 * np.eye(2), -35 * np.eye(2)])
     f = np.array([1.2, -0.4])
     controller.GetInputPort("plant_state").FixValue(context, x)
     controller.GetInputPort("interaction_force").FixValue(context, f)
     controller.GetInputPort("gain").FixValue(context, K.ravel())
-    state = TaskSpaceModel(make_two_link_plant()).evaluate(x)
+    state = TaskSpaceModel(TWO_LINK.make_plant()).evaluate(x)
     E = np.r_[state.position - XI_D, state.velocity]
     np.testing.assert_allclose(controller.GetOutputPort("task_state").Eval(context), E)
     u = admittance_command(E[:2], E[2:], K @ E + f, MASS, DAMPING, STIFFNESS)
@@ -50,9 +53,9 @@ def test_closed_loop_obeys_the_admittance_relation():
     f = np.array([1.0, -0.5])
     builder = DiagramBuilder()
     plant = builder.AddSystem(MultibodyPlant(0.0))
-    add_two_link_arm(plant)
+    TWO_LINK.add_to(plant)
     plant.Finalize()
-    plant.SetDefaultPositions(two_link_inverse_kinematics(XI_D))
+    plant.SetDefaultPositions(TWO_LINK.initial_positions(XI_D))
     controller = builder.AddSystem(_controller())
     push = builder.AddSystem(ConstantVectorSource(f))
     gain = builder.AddSystem(ConstantVectorSource(np.zeros(8)))

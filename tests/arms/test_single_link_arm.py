@@ -2,12 +2,20 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import RevoluteJoint
 
-from safeadmit_drake.single_link import DAMPING, INERTIA, LINK_LENGTH, make_single_link_plant
+from safeadmit_drake.arms import SingleLinkArmModel
+from safeadmit_drake.arms.single_link_arm import DAMPING, INERTIA, LINK_LENGTH
+from safeadmit_drake.scenarios import load_scenario
+
+
+def _single_link_plant():
+    """The simulated link of ``hardware-single-link``, alone in a finalized plant."""
+    return SingleLinkArmModel(load_scenario("hardware-single-link")).make_plant()
+
 
 
 @pytest.fixture(scope="module")
 def plant():
-    return make_single_link_plant()
+    return _single_link_plant()
 
 
 def test_model_is_one_revolute_joint_about_z(plant):

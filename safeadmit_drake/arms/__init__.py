@@ -1,0 +1,24 @@
+"""Arms: the configuration of an arm, and the Drake plants and task model it makes.
+
+:func:`make_arm` dispatches on the scenario's ``arm`` section once; nothing
+outside this package asks which kind of arm a scenario names.
+"""
+
+from safeadmit_drake.arms.config import ArmConfig, SingleLinkArm, UrdfArm
+from safeadmit_drake.arms.single_link_arm import SingleLinkArmModel
+from safeadmit_drake.arms.urdf_arm import UrdfArmModel
+
+__all__ = ["ArmConfig", "SingleLinkArm", "SingleLinkArmModel", "UrdfArm", "UrdfArmModel", "make_arm"]
+
+
+def make_arm(scenario):
+    """The arm model of ``scenario.arm``, checked against ``scenario.desired_position``.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the ``arm`` field at fault.
+    """
+    if isinstance(scenario.arm, SingleLinkArm):
+        return SingleLinkArmModel(scenario)
+    return UrdfArmModel(scenario.arm, len(scenario.desired_position))

@@ -1,0 +1,340 @@
+"""A serial arm from a URDF (:class:`~safeadmit_drake.arms.config.UrdfArm`) as Drake plants.
+
+:class:`UrdfArmModel` checks the configuration against the model once,
+then makes as many finalized plants of the arm as the diagram needs (the
+simulated plant and each controller's private copy), the task-space model
+of the end-effector point, and the initial joint positions: given, or found
+with Drake's ``InverseKinematics`` for ξ = ξ_d and polished by Newton steps
+on the task residual.
+"""
+
+import contextlib
+import importlib.metadata
+import logging
+import os
+from xml.etree import ElementTree
+
+import numpy as np
+from pydrake.math import RigidTransform
+from pydrake.multibody.inverse_kinematics import InverseKinematics
+from pydrake.multibody.parsing import Parser
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import FixedOffsetFrame, FrameIndex
+from pydrake.solvers import Solve
+
+from safeadmit_drake.arms.config import TASK_AXES
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.models import MODELS_FOLDER
+from safeadmit_drake.task_space import TaskSpaceModel
+
+TASK_FRAME = "safeadmit_task_point"
+"""The frame added at the end-effector point ξ."""
+
+IK_TOLERANCE = 1e-10
+"""Largest task-space residual (m) of the initial joint positions."""
+
+
+class UrdfArmModel:
+    """The plants, task model and initial state of one :class:`UrdfArm` configuration.
+
+    Parameters
+    ----------
+    config : UrdfArm
+    task_size : int
+        The number of task axes the scenario's ``desired_position`` gives.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the ``arm.…`` field at fault: a model that cannot be read,
+        a package folder that does not exist, an unknown frame or joint, a
+        task axis out of range, or sizes that do not match the model.
+    """
+
+    unit = "m"
+    sampled = False
+
+    def __init__(self, config, task_size):
+        self.config = config
+        self.package_folders = {
+            name: _package_folder(name, spec) for name, spec in config.package_map.items()
+        }
+        axes = config.task_axes
+        if not axes or any(axis not in TASK_AXES for axis in axes) or len(set(axes)) != len(axes):
+            raise ScenarioError(
+                "arm.task_axes", f"expected distinct axes among {list(TASK_AXES)}, got {axes}"
+            )
+        if len(axes) != task_size:
+            raise ScenarioError(
+                "desired_position", f"the arm's task has {len(axes)} axes {axes}, got {task_size} values"
+            )
+        self.axes = tuple(TASK_AXES.index(axis) for axis in axes)
+        sized = ("end_effector_point", "gravity", "task_origin")
+        for name, values in ((name, getattr(config, name)) for name in sized):
+            if len(values) != 3:
+                raise ScenarioError(f"arm.{name}", f"expected 3 values (x, y, z), got {len(values)}")
+        plant = self.make_plant()  # raises on the model, its frames and joints
+        self.num_positions = plant.num_positions()
+        for name in ("initial_positions", "initial_guess"):
+            values = getattr(config, name)
+            if values and len(values) != self.num_positions:
+                raise ScenarioError(
+                    f"arm.{name}", f"the model has {self.num_positions} joint positions, got {len(values)}"
+                )
+        self.position_limits = (plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits())
+        self.effort_limits = plant.GetEffortUpperLimits()
+
+    @property
+    def redundant(self):
+        """Whether the arm has more joints than task axes."""
+        return self.num_positions > len(self.axes)
+
+    def add_to(self, plant):
+        """Add the arm to ``plant`` (not yet finalized): model, weld, fixed joints, task frame, gravity."""
+        cfg = self.config
+        parser = Parser(plant)
+        packages = parser.package_map()
+        packages.Add("safeadmit_drake", str(MODELS_FOLDER))
+        for name, folder in self.package_folders.items():
+            packages.Add(name, folder)
+        try:
+            with _quiet_unsupported_tags():
+                if cfg.model.startswith("package://"):
+                    instances = parser.AddModelsFromUrl(cfg.model)
+                else:
+                    instances = parser.AddModels(cfg.model)
+        except RuntimeError as error:
+            raise ScenarioError("arm.model", f"cannot load {cfg.model!r}: {_first_line(error)}") from None
+        base = _frame(plant, cfg.base_frame, "arm.base_frame")
+        # The world origin is the task origin: the base sits at -task_origin.
+        plant.WeldFrames(plant.world_frame(), base, RigidTransform(-np.asarray(cfg.task_origin, dtype=float)))
+        for name in cfg.fixed_joints:
+            if not plant.HasJointNamed(name):
+                raise ScenarioError("arm.fixed_joints", f"no joint {name!r} in the model")
+        if cfg.fixed_joints:
+            for constraint in plant.GetConstraintIds():  # a gripper's mimic coupling
+                plant.RemoveConstraint(constraint)
+        for name in cfg.fixed_joints:
+            joint = plant.GetJointByName(name)
+            parent, child = joint.frame_on_parent(), joint.frame_on_child()
+            for actuator in plant.GetJointActuatorIndices():
+                if plant.get_joint_actuator(actuator).joint().index() == joint.index():
+                    plant.RemoveJointActuator(plant.get_joint_actuator(actuator))
+            plant.RemoveJoint(joint)
+            plant.WeldFrames(parent, child)
+        _actuate_every_joint(plant, instances, self._effort_limits_of_file())
+        end_effector = _frame(plant, cfg.end_effector_frame, "arm.end_effector_frame")
+        plant.AddFrame(
+            FixedOffsetFrame(TASK_FRAME, end_effector, RigidTransform(np.asarray(cfg.end_effector_point)))
+        )
+        plant.mutable_gravity_field().set_gravity_vector(np.asarray(cfg.gravity, dtype=float))
+        return instances
+
+    def _effort_limits_of_file(self):
+        """Joint name -> the ``<limit effort>`` of the URDF, where the model is a readable file."""
+        cfg = self.config
+        path = cfg.model
+        if path.startswith("package://"):
+            name, _, inner = path[len("package://") :].partition("/")
+            folders = {"safeadmit_drake": str(MODELS_FOLDER), **self.package_folders}
+            folder = folders.get(name)
+            if folder is None:
+                return {}
+            path = os.path.join(folder, inner)
+        try:
+            root = ElementTree.parse(path).getroot()
+        except (OSError, ElementTree.ParseError):
+            return {}
+        limits = {}
+        for joint in root.iter("joint"):
+            limit = joint.find("limit")
+            if limit is not None and limit.get("effort") is not None:
+                limits[joint.get("name")] = float(limit.get("effort"))
+        return limits
+
+    def make_plant(self):
+        """A finalized continuous ``MultibodyPlant`` of the arm alone."""
+        plant = MultibodyPlant(0.0)
+        self.add_to(plant)
+        plant.Finalize()
+        return plant
+
+    def task_model(self, initial_positions=None, plant=None):
+        """The :class:`TaskSpaceModel` of ξ on a private plant (a new one unless given).
+
+        A redundant arm holds ``initial_positions`` in the null space of its
+        task, with the configuration's posture gains.
+        """
+        cfg = self.config
+        return TaskSpaceModel(
+            plant or self.make_plant(),
+            TASK_FRAME,
+            self.axes,
+            nominal_posture=initial_positions if self.redundant else None,
+            posture_stiffness=cfg.posture_stiffness,
+            posture_damping=cfg.posture_damping,
+        )
+
+    def initial_positions(self, desired_position):
+        """Joint positions at rest with ξ = ξ_d: ``arm.initial_positions``, or solved by IK.
+
+        Raises
+        ------
+        ScenarioError
+            Naming ``desired_position`` when the point is out of the arm's
+            reach, or ``arm.initial_positions`` when those do not put ξ at ξ_d.
+        """
+        cfg = self.config
+        plant = self.make_plant()
+        model = self._kinematics_model(plant)
+        xi_d = np.asarray(desired_position, dtype=float)
+        if cfg.initial_positions:
+            q = np.asarray(cfg.initial_positions, dtype=float)
+            error = np.max(np.abs(model.evaluate(np.r_[q, np.zeros_like(q)]).position - xi_d))
+            if error > 1e-6:
+                raise ScenarioError(
+                    "arm.initial_positions", f"put ξ {error:.3g} m away from desired_position {xi_d.tolist()}"
+                )
+            return q
+        q = self._solve_inverse_kinematics(plant, xi_d)
+        for _ in range(20):  # Newton steps on the task residual: IK solvers stop near 1e-6
+            state = model.evaluate(np.r_[q, np.zeros_like(q)])
+            residual = xi_d - state.position
+            if np.max(np.abs(residual)) < 1e-14:
+                break
+            q = q + np.linalg.pinv(state.jacobian) @ residual
+        error = np.max(np.abs(model.evaluate(np.r_[q, np.zeros_like(q)]).position - xi_d))
+        lower, upper = self.position_limits
+        if error > IK_TOLERANCE or np.any(q < lower - 1e-9) or np.any(q > upper + 1e-9):
+            raise ScenarioError(
+                "desired_position",
+                f"{xi_d.tolist()} is out of the arm's reach: InverseKinematics ends {error:.3g} m away "
+                "or outside the joint limits",
+            )
+        return q
+
+    def figures(self, step_signals):
+        """The arm's own figures of a run, from the per-step ``plant_state`` and ``actuation``.
+
+        ``orientation_drift``: the largest angle (rad) of ``R(t) R(0)ᵀ``, the
+        end-effector frame's rotation from its initial orientation;
+        ``joint_limit_margin``: the smallest distance (rad or m) of a joint
+        position to its URDF limit, null when no joint has a limit;
+        ``torque_limit_margin`` and ``torque_limit_fraction``: the smallest
+        ``τ̄_i - |τ_i|`` (N m) and the largest ``|τ_i| / τ̄_i`` over the joints
+        with an effort limit, null when none has.
+        """
+        x, tau = step_signals["plant_state"], step_signals["actuation"]
+        q = x[:, : self.num_positions]
+        model = self._kinematics_model()
+        start = model.orientation(q[0])
+        drift = max(model.orientation_drift(model.orientation(row), start) for row in q)
+        lower, upper = self.position_limits
+        limited = np.isfinite(lower) | np.isfinite(upper)
+        joint_margin = None
+        if limited.any():
+            joint_margin = float(np.min(np.minimum(q - lower, upper - q)[:, limited]))
+        effort = self.effort_limits
+        bounded = np.isfinite(effort) & (effort > 0)
+        torque_margin = fraction = None
+        if bounded.any():
+            torque_margin = float(np.min(effort[bounded] - np.abs(tau[:, bounded])))
+            fraction = float(np.max(np.abs(tau[:, bounded]) / effort[bounded]))
+        return {
+            "orientation_drift": float(drift),
+            "joint_limit_margin": joint_margin,
+            "torque_limit_margin": torque_margin,
+            "torque_limit_fraction": fraction,
+        }
+
+    def state_at(self, position, velocity):
+        """Plant state ``[q; v]`` with ξ at ``position`` moving at ``velocity`` (``v = J⁺ ξ̇``).
+
+        ``q`` is found as :meth:`initial_positions` finds it for ξ_d.
+        """
+        q = self.initial_positions(position)
+        model = self._kinematics_model()
+        jacobian = model.evaluate(np.r_[q, np.zeros_like(q)]).jacobian
+        return np.r_[q, np.linalg.pinv(jacobian) @ np.asarray(velocity, dtype=float)]
+
+    def _kinematics_model(self, plant=None):
+        """A :class:`TaskSpaceModel` for kinematics alone (no posture term)."""
+        zeros = np.zeros(self.num_positions)
+        return TaskSpaceModel(plant or self.make_plant(), TASK_FRAME, self.axes, zeros, 0.0, 0.0)
+
+    def _solve_inverse_kinematics(self, plant, xi_d):
+        ik = InverseKinematics(plant)
+        lower, upper = np.full(3, -np.inf), np.full(3, np.inf)
+        lower[list(self.axes)] = xi_d
+        upper[list(self.axes)] = xi_d
+        frame = plant.GetFrameByName(TASK_FRAME)
+        ik.AddPositionConstraint(frame, np.zeros(3), plant.world_frame(), lower, upper)
+        guess = np.asarray(self.config.initial_guess or np.zeros(plant.num_positions()), dtype=float)
+        ik.get_mutable_prog().AddQuadraticErrorCost(np.eye(guess.size), guess, ik.q())
+        result = Solve(ik.prog(), guess)
+        if not result.is_success():
+            raise ScenarioError(
+                "desired_position",
+                f"{xi_d.tolist()} is out of the arm's reach: InverseKinematics fails "
+                f"({result.get_solver_id().name()}: {result.get_solution_result()})",
+            )
+        return result.GetSolution(ik.q())
+
+
+class _UnsupportedTagFilter(logging.Filter):
+    """Drops the parser's notes on URDF tags it ignores (``safety_controller``, …)."""
+
+    def filter(self, record):
+        return "is currently unsupported and will be ignored" not in record.getMessage()
+
+
+@contextlib.contextmanager
+def _quiet_unsupported_tags():
+    logger, note = logging.getLogger("drake"), _UnsupportedTagFilter()
+    logger.addFilter(note)
+    try:
+        yield
+    finally:
+        logger.removeFilter(note)
+
+
+def _package_folder(name, spec):
+    """The folder of a ``package_map`` entry: a path, or ``dist://DISTRIBUTION/path`` in an installed one."""
+    field = f"arm.package_map.{name}"
+    if spec.startswith("dist://"):
+        distribution, _, inner = spec[len("dist://") :].partition("/")
+        try:
+            folder = str(importlib.metadata.distribution(distribution).locate_file(inner))
+        except importlib.metadata.PackageNotFoundError:
+            raise ScenarioError(
+                field, f"the Python distribution {distribution!r} is not installed (pip install it)"
+            ) from None
+    else:
+        folder = os.path.expanduser(spec)
+    if not os.path.isdir(folder):
+        raise ScenarioError(field, f"no folder {folder!r}")
+    return folder
+
+
+def _actuate_every_joint(plant, instances, effort_limits):
+    """An actuator for each joint that moves (the computed torque drives all), limited as the file says."""
+    actuated = {plant.get_joint_actuator(i).joint().index() for i in plant.GetJointActuatorIndices()}
+    for instance in instances:
+        for index in plant.GetJointIndices(instance):
+            joint = plant.get_joint(index)
+            if joint.num_velocities() == 1 and index not in actuated:
+                limit = effort_limits.get(joint.name(), np.inf)
+                plant.AddJointActuator(f"{joint.name()}_actuator", joint, limit)
+
+
+def _frame(plant, name, field):
+    if not plant.HasFrameNamed(name):
+        names = {plant.get_frame(FrameIndex(i)).name() for i in range(plant.num_frames())}
+        names = sorted(names - {"world", "", TASK_FRAME})
+        raise ScenarioError(field, f"no frame {name!r} in the model; it has {names}")
+    return plant.GetFrameByName(name)
+
+
+def _first_line(error):
+    lines = str(error).strip().splitlines()
+    return lines[0] if lines else "no message"

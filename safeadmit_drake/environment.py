@@ -1,0 +1,94 @@
+"""What a controller is built into: the shared ports, the sources, the parts it returns.
+
+A diagram builder makes the arm's side of the loop (the plant, the human
+force and the disturbance, and for a sampled testbed its sensors and
+amplifier), hands the controller builder an :class:`Environment` or a
+:class:`SampledEnvironment` of ports, and gets back :class:`ControllerParts`.
+"""
+
+import dataclasses
+
+import numpy as np
+from pydrake.systems.primitives import ConstantVectorSource
+
+from safeadmit_drake.systems.disturbance import Disturbance
+from safeadmit_drake.systems.interaction_force import InteractionForce
+
+
+@dataclasses.dataclass
+class Environment:
+    """Ports of a continuous arm every controller connects to, and the arm for private plants.
+
+    ``arm`` makes the controller's own plant and task model
+    (:meth:`~safeadmit_drake.arms.UrdfArmModel.task_model`);
+    ``initial_positions`` are the arm's joint positions at t = 0.
+    """
+
+    arm: object
+    plant_state: object
+    actuation: object
+    interaction_force: object
+    initial_positions: np.ndarray
+
+
+@dataclasses.dataclass
+class SampledEnvironment:
+    """Ports of the single-link testbed a sampled controller connects to."""
+
+    measured_angle: object
+    measured_velocity: object
+    force: object
+    voltage: object
+
+
+@dataclasses.dataclass
+class ControllerParts:
+    """What a controller builder returns: its systems and the ports to log.
+
+    ``logged`` must contain ``task_state`` (E = [ξ - ξ_d; ξ̇]) and
+    ``actuation``; ``reference_state`` is logged when present.
+    """
+
+    systems: dict
+    logged: dict
+
+
+@dataclasses.dataclass
+class DiagramHandles:
+    """The built diagram's parts, for simulation and inspection."""
+
+    plant: object
+    controller: ControllerParts
+    loggers: dict
+    initial_positions: np.ndarray
+    arm: object
+    view: object = None
+
+
+def add_interaction_force(builder, force):
+    """The scenario's :class:`InteractionForce` source."""
+    if force.profile == "table":
+        system = InteractionForce.from_table(force.times, force.values)
+    else:
+        system = InteractionForce(force.amplitude, force.profile)
+    return builder.AddNamedSystem("interaction_force", system)
+
+
+def add_disturbance(builder, dist, size):
+    """The scenario's :class:`Disturbance`, or a zero source when disabled."""
+    if not dist.enabled:
+        return builder.AddNamedSystem("disturbance", ConstantVectorSource(np.zeros(size)))
+    return builder.AddNamedSystem(
+        "disturbance",
+        Disturbance(
+            dist.gain,
+            sine_amplitude=dist.sine_amplitude,
+            sine_frequency=dist.sine_frequency,
+            random_amplitude=dist.random_amplitude,
+            start=dist.start,
+            end=dist.end,
+            sample_rate=dist.sample_rate,
+            seed=dist.seed,
+            hold=dist.hold,
+        ),
+    )
