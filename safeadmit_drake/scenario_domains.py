@@ -16,8 +16,8 @@ the resource limits, which bound a run's time and memory:
 - at most :data:`MAX_FORCE_TABLE_ROWS` rows of a force table.
 
 Semantic checks between fields (ξ_d inside the box, the A_2 condition, …)
-are the designs' (:mod:`safeadmit_drake.design`); they run on values that
-passed these domains.
+are the designs' (:mod:`safeadmit_drake.validation`, :mod:`safeadmit_drake.controllers`);
+they run on values that passed these domains.
 """
 
 import dataclasses

@@ -32,10 +32,7 @@ from pydrake.systems.primitives import (
 )
 
 from safeadmit_drake.arms.single_link_arm import LINK_LENGTH, TORQUE_CONSTANT
-from safeadmit_drake.baseline_design import design_ablf, design_invariance, design_ppc
-from safeadmit_drake.design import design_proposed, validate_common
 from safeadmit_drake.environment import (
-    ControllerParts,
     DiagramHandles,
     SampledEnvironment,
     add_disturbance,
@@ -43,15 +40,10 @@ from safeadmit_drake.environment import (
 )
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.hardware_metrics import hardware_summary
-from safeadmit_drake.laws.ablf import ablf_command
-from safeadmit_drake.laws.admittance import admittance_command
-from safeadmit_drake.laws.invariance_control import invariance_command
-from safeadmit_drake.laws.ppc import performance_function, ppc_command
 from safeadmit_drake.systems.encoder import Encoder
 from safeadmit_drake.systems.residual_observer import ResidualObserver
-from safeadmit_drake.systems.single_link_baseline_controller import SingleLinkBaselineController
-from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
 from safeadmit_drake.systems.tachometer import Tachometer
+from safeadmit_drake.validation import validate_common
 
 FORCE_FEEDBACK = ("estimate", "true")
 
@@ -78,145 +70,11 @@ def validate_hardware(scenario):
     return hw
 
 
-def add_single_link_proposed_controller(builder, scenario, env):
-    """The paper's controller on the link, sampled at ``hardware.control_rate``."""
-    design = design_proposed(scenario)
-    cfg = scenario.proposed
-    adm = scenario.admittance
-    hw = scenario.hardware
-    controller = builder.AddNamedSystem(
-        "single_link_proposed_controller",
-        SingleLinkProposedController(
-            design,
-            (adm.mass, adm.damping, adm.stiffness),
-            scenario.desired_position,
-            (hw.inertia, hw.damping, hw.torque_constant, hw.link_length),
-            1.0 / hw.control_rate,
-            cfg.adaptation_rate,
-            switching_law=cfg.switching_law,
-            hysteresis=cfg.hysteresis,
-        ),
-    )
-    builder.Connect(env.measured_angle, controller.GetInputPort("measured_angle"))
-    builder.Connect(env.measured_velocity, controller.GetInputPort("measured_velocity"))
-    builder.Connect(env.force, controller.GetInputPort("force_estimate"))
-    builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
-    return ControllerParts(
-        systems={"reference": controller, "controller": controller, "design": design},
-        logged={
-            "voltage_command": controller.GetOutputPort("voltage"),
-            "reference_state": controller.GetOutputPort("reference_state"),
-            "mode": controller.GetOutputPort("mode"),
-            "invariance_value": controller.GetOutputPort("invariance_value"),
-            "gain": controller.GetOutputPort("gain"),
-        },
-    )
-
-
-def add_single_link_invariance_controller(builder, scenario, env):
-    """Invariance control of ``u`` on the link, sampled at ``hardware.control_rate``.
-
-    ``invariance.sample_period`` does not apply: the law runs at the
-    controller rate, as on the testbed.
-    """
-    design = design_invariance(scenario)
-    cfg = scenario.invariance
-    adm = scenario.admittance
-    xi_d = np.asarray(scenario.desired_position, dtype=float)
-    blend_band = cfg.blend_band if cfg.blended else None
-
-    def law(t, xi, xi_dot, reference, force):
-        u_nom = admittance_command(xi - xi_d, xi_dot, force, adm.mass, adm.damping, adm.stiffness)
-        k, k_dot, k_ddot = design.bound.evaluate(t)
-        return invariance_command(
-            u_nom, xi, xi_dot, k - cfg.margin, k_dot, k_ddot, cfg.gamma, cfg.pull_back, blend_band
-        ).u
-
-    return _add_baseline(builder, scenario, env, "invariance", design, law)
-
-
-def add_single_link_ablf_controller(builder, scenario, env):
-    """ABLF backstepping on the soft-clipped admittance reference, on the link."""
-    design = design_ablf(scenario)
-    cfg = scenario.ablf
-
-    def clip_bound(t):
-        k, k_dot, k_ddot = design.bound.evaluate(t)
-        return k - cfg.margin, k_dot, k_ddot
-
-    def law(t, xi, xi_dot, reference, force):
-        k, k_dot, k_ddot = design.bound.evaluate(t)
-        return ablf_command(
-            xi, xi_dot, *reference, k, k_dot, k_ddot, cfg.kappa1, cfg.kappa2, cfg.beta, cfg.clip
-        ).u
-
-    return _add_baseline(builder, scenario, env, "ablf", design, law, clip_bound, cfg.band)
-
-
-def add_single_link_ppc_controller(builder, scenario, env):
-    """Prescribed-performance funnel control on the link."""
-    design = design_ppc(scenario)
-    cfg = scenario.ppc
-    funnel = (cfg.rho_initial, cfg.rho_final, cfg.decay_rate)
-    clip_bound = None
-    if cfg.reference == "clipped":
-
-        def clip_bound(t):
-            k, k_dot, k_ddot = design.bound.evaluate(t)
-            rho, rho_dot, rho_ddot = performance_function(t, *funnel)
-            return k - rho - cfg.margin, k_dot - rho_dot, k_ddot - rho_ddot
-
-    def law(t, xi, xi_dot, reference, force):
-        xi_r, xi_r_dot, xi_r_ddot = reference
-        rho = performance_function(t, *funnel)
-        return ppc_command(xi - xi_r, xi_dot - xi_r_dot, xi_r_ddot, *rho, cfg.k1, cfg.k2, cfg.clip).u
-
-    return _add_baseline(builder, scenario, env, "ppc", design, law, clip_bound, cfg.band)
-
-
-def _add_baseline(builder, scenario, env, name, design, law, clip_bound=None, clip_band=0.0):
-    adm = scenario.admittance
-    hw = scenario.hardware
-    controller = builder.AddNamedSystem(
-        f"single_link_{name}_controller",
-        SingleLinkBaselineController(
-            law,
-            (adm.mass, adm.damping, adm.stiffness),
-            scenario.desired_position,
-            (hw.inertia, hw.damping, hw.torque_constant, hw.link_length),
-            1.0 / hw.control_rate,
-            clip_bound=clip_bound,
-            clip_band=clip_band,
-        ),
-    )
-    builder.Connect(env.measured_angle, controller.GetInputPort("measured_angle"))
-    builder.Connect(env.measured_velocity, controller.GetInputPort("measured_velocity"))
-    builder.Connect(env.force, controller.GetInputPort("force_estimate"))
-    builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
-    logged = ("task_command", "reference_state", "admittance_state")
-    return ControllerParts(
-        systems={"controller": controller, "design": design},
-        logged={
-            "voltage_command": controller.GetOutputPort("voltage"),
-            **{port: controller.GetOutputPort(port) for port in logged},
-        },
-    )
-
-
-SINGLE_LINK_CONTROLLER_BUILDERS = {
-    "proposed": add_single_link_proposed_controller,
-    "invariance": add_single_link_invariance_controller,
-    "ablf": add_single_link_ablf_controller,
-    "ppc": add_single_link_ppc_controller,
-}
-"""Controller name -> ``add(builder, scenario, env: SampledEnvironment) -> ControllerParts``."""
-
-
-def build_single_link_diagram(scenario, controller, arm):
+def build_single_link_diagram(scenario, controller, arm, add_controller):
     """Build the single-link closed loop of ``scenario`` with the named controller.
 
     ``arm`` is the scenario's :class:`~safeadmit_drake.arms.SingleLinkArmModel`;
-    ``controller`` a name in :data:`SINGLE_LINK_CONTROLLER_BUILDERS`.
+    ``add_controller(builder, scenario, env)`` the controller's ``add_sampled``.
 
     Returns
     -------
@@ -283,7 +141,7 @@ def build_single_link_diagram(scenario, controller, arm):
         force=feedback,
         voltage=amplifier.get_input_port(),
     )
-    parts = SINGLE_LINK_CONTROLLER_BUILDERS[controller](builder, scenario, env)
+    parts = add_controller(builder, scenario, env)
     parts.logged.update(task_state=task_state.get_output_port(), actuation=amplifier.get_output_port())
     logged = {
         **parts.logged,

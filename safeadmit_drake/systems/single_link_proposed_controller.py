@@ -63,7 +63,7 @@ class SingleLinkProposedController(LeafSystem):
     ----------
     design : ProposedDesign
         Reference modes ``A_1``, ``A_2``, ``B_a``, ``P``, envelope ``D̄``,
-        bound, initial gain estimates (from ``design_proposed``).
+        bound, initial gain estimates (from :func:`safeadmit_drake.controllers.proposed.design`).
     admittance : tuple of array_like
         ``(M_a, D_a, K_a)`` diagonals of eq.admittance.
     desired_position : array_like, shape (m,)

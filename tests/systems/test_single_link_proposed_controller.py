@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from safeadmit_drake.design import design_proposed
+from safeadmit_drake.controllers.proposed import design as design_proposed
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.design import design_proposed
+from safeadmit_drake.controllers.proposed import design as design_proposed
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import summarize
 from safeadmit_drake.scenarios import load_scenario

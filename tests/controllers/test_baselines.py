@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.baseline_design import design_ablf, design_invariance, design_ppc
+from safeadmit_drake.controllers import ablf, invariance, ppc
 from safeadmit_drake.diagrams import build_diagram
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario
@@ -58,7 +58,7 @@ def test_invalid_baseline_settings_name_the_field(override, field):
 
 def test_design_envelopes_are_the_reference_guarantees():
     scenario = load_scenario("paper-comparison")
-    assert design_invariance(scenario).envelope == 0.0
-    assert design_ablf(scenario).envelope == scenario.ablf.margin
-    assert design_ppc(scenario).envelope == pytest.approx(scenario.ppc.rho_final + scenario.ppc.margin)
-    np.testing.assert_allclose(design_ablf(scenario).bound.offset, [0.35, 0.35])
+    assert invariance.design(scenario).envelope == 0.0
+    assert ablf.design(scenario).envelope == scenario.ablf.margin
+    assert ppc.design(scenario).envelope == pytest.approx(scenario.ppc.rho_final + scenario.ppc.margin)
+    np.testing.assert_allclose(ablf.design(scenario).bound.offset, [0.35, 0.35])

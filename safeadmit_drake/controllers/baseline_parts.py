@@ -1,0 +1,72 @@
+"""What the three baseline controllers share: their design record and their wiring.
+
+Each baseline's design is a :class:`BaselineDesign`; :func:`connect_continuous`
+wires a continuous baseline system to an
+:class:`~safeadmit_drake.environment.Environment`, and :func:`add_sampled_baseline`
+adds the testbed's 1 kHz :class:`SingleLinkBaselineController` around a law.
+"""
+
+import dataclasses
+
+from safeadmit_drake.environment import ControllerParts
+from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.systems.single_link_baseline_controller import SingleLinkBaselineController
+
+CONTINUOUS_LOGS = ("task_state", "actuation", "task_command", "reference_state", "admittance_state")
+"""The ports every continuous baseline logs."""
+
+
+@dataclasses.dataclass
+class BaselineDesign:
+    """The validated box and the reference's guaranteed distance from it."""
+
+    bound: BoxBound
+    envelope: float
+
+
+def admittance_arguments(scenario):
+    """``M_a, D_a, K_a`` diagonals and ``ξ_d``: the first arguments of a baseline system."""
+    adm = scenario.admittance
+    return adm.mass, adm.damping, adm.stiffness, scenario.desired_position
+
+
+def connect_continuous(builder, env, name, controller, design, extra_logs):
+    """Add ``controller`` to ``builder``, wire it to ``env`` and log its common and ``extra_logs`` ports."""
+    builder.AddNamedSystem(name, controller)
+    builder.Connect(env.plant_state, controller.GetInputPort("plant_state"))
+    builder.Connect(env.interaction_force, controller.GetInputPort("interaction_force"))
+    builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
+    return ControllerParts(
+        systems={"controller": controller, "design": design},
+        logged={port: controller.GetOutputPort(port) for port in CONTINUOUS_LOGS + extra_logs},
+    )
+
+
+def add_sampled_baseline(builder, scenario, env, name, design, law, clip_bound=None, clip_band=0.0):
+    """The sampled testbed controller running ``law`` (``t, ξ, ξ̇, reference, f -> u``), wired to ``env``."""
+    adm = scenario.admittance
+    hw = scenario.hardware
+    controller = builder.AddNamedSystem(
+        f"single_link_{name}_controller",
+        SingleLinkBaselineController(
+            law,
+            (adm.mass, adm.damping, adm.stiffness),
+            scenario.desired_position,
+            (hw.inertia, hw.damping, hw.torque_constant, hw.link_length),
+            1.0 / hw.control_rate,
+            clip_bound=clip_bound,
+            clip_band=clip_band,
+        ),
+    )
+    builder.Connect(env.measured_angle, controller.GetInputPort("measured_angle"))
+    builder.Connect(env.measured_velocity, controller.GetInputPort("measured_velocity"))
+    builder.Connect(env.force, controller.GetInputPort("force_estimate"))
+    builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
+    logged = ("task_command", "reference_state", "admittance_state")
+    return ControllerParts(
+        systems={"controller": controller, "design": design},
+        logged={
+            "voltage_command": controller.GetOutputPort("voltage"),
+            **{port: controller.GetOutputPort(port) for port in logged},
+        },
+    )

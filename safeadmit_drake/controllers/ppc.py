@@ -1,0 +1,81 @@
+"""Prescribed-performance funnel control (Bechlioulis–Rovithakis form, reconstructed).
+
+:func:`design` validates the ``ppc`` section; :func:`add_continuous` adds a
+:class:`PpcController`; :func:`add_sampled` runs :func:`ppc_command` at the testbed's rate.
+"""
+
+
+from safeadmit_drake.controllers.baseline_parts import (
+    BaselineDesign,
+    add_sampled_baseline,
+    admittance_arguments,
+    connect_continuous,
+)
+from safeadmit_drake.laws.ppc import performance_function, ppc_command
+from safeadmit_drake.systems.ppc_controller import PPC_REFERENCES, PpcController
+from safeadmit_drake.validation import require, require_inner_box, validate_common
+
+
+def design(scenario):
+    """Validate the ``ppc`` section; returns a :class:`BaselineDesign`."""
+    bound = validate_common(scenario)
+    cfg = scenario.ppc
+    require(
+        cfg.rho_initial >= cfg.rho_final,
+        "ppc.rho_initial",
+        f"must be at least ppc.rho_final ({cfg.rho_final}), got {cfg.rho_initial}",
+    )
+    require(
+        cfg.reference in PPC_REFERENCES,
+        "ppc.reference",
+        f"expected one of {list(PPC_REFERENCES)}, got {cfg.reference!r}",
+    )
+    if cfg.reference == "raw":
+        return BaselineDesign(bound, 0.0)
+    require_inner_box(scenario, bound, cfg.margin, "ppc.margin")
+    require_inner_box(scenario, bound, cfg.rho_initial + cfg.margin + cfg.band, "ppc.band")
+    return BaselineDesign(bound, float(cfg.rho_final + cfg.margin))
+
+
+def add_continuous(builder, scenario, env):
+    """Prescribed-performance funnel control (:class:`PpcController`)."""
+    parameters = design(scenario)
+    cfg = scenario.ppc
+    controller = PpcController(
+        env.arm.task_model(env.initial_positions),
+        *admittance_arguments(scenario),
+        parameters.bound,
+        rho_initial=cfg.rho_initial,
+        rho_final=cfg.rho_final,
+        decay_rate=cfg.decay_rate,
+        k1=cfg.k1,
+        k2=cfg.k2,
+        reference=cfg.reference,
+        margin=cfg.margin,
+        band=cfg.band,
+        clip=cfg.clip,
+    )
+    return connect_continuous(
+        builder, env, "ppc_controller", controller, parameters, ("normalized_error", "funnel", "clip_count")
+    )
+
+
+def add_sampled(builder, scenario, env):
+    """Prescribed-performance funnel control on the link."""
+    parameters = design(scenario)
+    cfg = scenario.ppc
+    funnel = (cfg.rho_initial, cfg.rho_final, cfg.decay_rate)
+    clip_bound = None
+    if cfg.reference == "clipped":
+
+        def clip_bound(t):
+            k, k_dot, k_ddot = parameters.bound.evaluate(t)
+            rho, rho_dot, rho_ddot = performance_function(t, *funnel)
+            return k - rho - cfg.margin, k_dot - rho_dot, k_ddot - rho_ddot
+
+    def law(t, xi, xi_dot, reference, force):
+        xi_r, xi_r_dot, xi_r_ddot = reference
+        rho = performance_function(t, *funnel)
+        return ppc_command(xi - xi_r, xi_dot - xi_r_dot, xi_r_ddot, *rho, cfg.k1, cfg.k2, cfg.clip).u
+
+    return add_sampled_baseline(builder, scenario, env, "ppc", parameters, law, clip_bound, cfg.band)

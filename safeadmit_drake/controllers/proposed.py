@@ -1,0 +1,214 @@
+"""The paper's controller: the switched reference model, the adaptive gain and the admittance law.
+
+:func:`design` validates the ``proposed`` section and computes its matrices (eq.A2cond,
+eq.errorset, eq.Kuplaw); :func:`add_continuous` wires it for a continuous arm
+(:class:`SwitchedReferenceModel` + :class:`AdaptiveGain` + :class:`TaskSpaceAdmittanceController`);
+:func:`add_sampled` wires the 1 kHz :class:`SingleLinkProposedController` of the testbed.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from safeadmit_drake.environment import ControllerParts
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.laws.adaptive import per_axis_lyapunov
+from safeadmit_drake.laws.admittance import (
+    admittance_matrices,
+    matching_gain,
+    require_hurwitz,
+    second_order_matrix,
+)
+from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.laws.envelope import error_envelope
+from safeadmit_drake.laws.invariance import a2_condition_margin
+from safeadmit_drake.laws.lyapunov import (
+    PAPER_LYAPUNOV,
+    NoCommonLyapunovError,
+    common_lyapunov_function,
+    is_common_lyapunov,
+)
+from safeadmit_drake.laws.switching import SWITCHING_LAWS
+from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS, AdaptiveGain
+from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
+from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceModel
+from safeadmit_drake.systems.task_space_admittance_controller import TaskSpaceAdmittanceController
+from safeadmit_drake.validation import require_size, validate_common
+
+
+@dataclasses.dataclass
+class ProposedDesign:
+    """Everything the proposed controller's systems are built from."""
+
+    A_a: np.ndarray
+    B_a: np.ndarray
+    A_1: np.ndarray
+    A_2: np.ndarray
+    P: np.ndarray
+    envelope: float
+    matching_gains: np.ndarray
+    initial_estimates: np.ndarray
+    bound: BoxBound
+    force_bound: np.ndarray
+
+
+def design(scenario):
+    """Validate the ``proposed`` section and build its :class:`ProposedDesign`."""
+    bound = validate_common(scenario)
+    cfg = scenario.proposed
+    m = len(scenario.desired_position)
+    if cfg.switching_law not in SWITCHING_LAWS:
+        raise ScenarioError(
+            "proposed.switching_law",
+            f"expected one of {list(SWITCHING_LAWS)}, got {cfg.switching_law!r}",
+        )
+    if cfg.gain_init not in GAIN_INITIALIZATIONS:
+        raise ScenarioError(
+            "proposed.gain_init",
+            f"expected one of {list(GAIN_INITIALIZATIONS)}, got {cfg.gain_init!r}",
+        )
+    require_size("proposed.adaptation_rate", cfg.adaptation_rate, m)
+
+    modes = []
+    for name in ("compliant", "stiff"):
+        mode = getattr(cfg, name)
+        require_size(f"proposed.{name}.stiffness", mode.stiffness, m)
+        require_size(f"proposed.{name}.damping", mode.damping, m)
+        A = second_order_matrix(mode.stiffness, mode.damping)
+        require_hurwitz(A, f"proposed.{name}")
+        modes.append((np.asarray(mode.stiffness, float), np.asarray(mode.damping, float)))
+    A_1 = second_order_matrix(*modes[0])
+    A_2 = second_order_matrix(*modes[1])
+    adm = scenario.admittance
+    A_a, B_a = admittance_matrices(adm.mass, adm.damping, adm.stiffness)
+
+    if cfg.envelope is None:
+        try:
+            envelope = error_envelope(cfg.disturbance_bound, modes)
+        except ValueError as error:
+            raise ScenarioError("proposed.compliant", f"{error}; set proposed.envelope") from None
+    else:
+        envelope = float(cfg.envelope)
+    shrunken_min = bound.minimum() - envelope
+    if np.any(shrunken_min <= np.abs(scenario.desired_position)):
+        raise ScenarioError(
+            "desired_position",
+            f"ξ_d lies outside the shrunken safe set k_c - D̄ (D̄ = {envelope:.4g})",
+        )
+    require_size("proposed.force_bound", cfg.force_bound, m)
+    f_bound = np.asarray(cfg.force_bound, dtype=float)
+    margin = a2_condition_margin(modes[1][0], shrunken_min, scenario.desired_position, f_bound, adm.mass)
+    if np.any(margin < 0):
+        i = int(np.argmin(margin))
+        raise ScenarioError(
+            "proposed.stiff",
+            f"the A_2 condition (eq.A2cond) fails on axis {i}: the stiff mode pulls back "
+            f"{margin[i] + 2 * f_bound[i] / adm.mass[i]:.4g} m/s² at the boundary, less than twice "
+            f"the acceleration {2 * f_bound[i] / adm.mass[i]:.4g} m/s² of the force bound "
+            f"proposed.force_bound = {f_bound[i]:g} N",
+        )
+
+    if cfg.lyapunov == "paper":
+        P = per_axis_lyapunov(PAPER_LYAPUNOV, m)
+        if not is_common_lyapunov(P, [A_1, A_2]):
+            raise ScenarioError(
+                "proposed.lyapunov",
+                "the paper's P is not a common Lyapunov function of these modes; use sdp",
+            )
+    elif cfg.lyapunov == "sdp":
+        try:
+            P = common_lyapunov_function([A_1, A_2])
+        except NoCommonLyapunovError as error:
+            raise ScenarioError("proposed.lyapunov", str(error)) from None
+    else:
+        raise ScenarioError("proposed.lyapunov", f"expected paper or sdp, got {cfg.lyapunov!r}")
+
+    gains = np.stack([matching_gain(A, A_a, B_a) for A in (A_1, A_2)])
+    initial = gains.copy() if cfg.gain_init == "nominal" else np.zeros_like(gains)
+    return ProposedDesign(A_a, B_a, A_1, A_2, P, envelope, gains, initial, bound, f_bound)
+
+
+def add_continuous(builder, scenario, env):
+    """The paper's controller: SwitchedReferenceModel + AdaptiveGain + admittance law."""
+    parameters = design(scenario)
+    cfg = scenario.proposed
+    adm = scenario.admittance
+    reference = builder.AddNamedSystem(
+        "switched_reference_model",
+        SwitchedReferenceModel(
+            compliant=(cfg.compliant.stiffness, cfg.compliant.damping),
+            stiff=(cfg.stiff.stiffness, cfg.stiff.damping),
+            virtual_mass=adm.mass,
+            desired_position=scenario.desired_position,
+            bound=parameters.bound,
+            envelope=parameters.envelope,
+            switching_law=cfg.switching_law,
+            hysteresis=cfg.hysteresis,
+        ),
+    )
+    gain = builder.AddNamedSystem(
+        "adaptive_gain",
+        AdaptiveGain(parameters.initial_estimates, cfg.adaptation_rate, parameters.B_a, parameters.P),
+    )
+    controller = builder.AddNamedSystem(
+        "task_space_admittance_controller",
+        TaskSpaceAdmittanceController(
+            env.arm.task_model(env.initial_positions), adm.mass, adm.damping, adm.stiffness,
+            scenario.desired_position,
+        ),
+    )
+    builder.Connect(env.interaction_force, reference.GetInputPort("interaction_force"))
+    builder.Connect(env.interaction_force, controller.GetInputPort("interaction_force"))
+    builder.Connect(env.plant_state, controller.GetInputPort("plant_state"))
+    builder.Connect(controller.GetOutputPort("task_state"), gain.GetInputPort("task_state"))
+    builder.Connect(reference.GetOutputPort("reference_state"), gain.GetInputPort("reference_state"))
+    builder.Connect(reference.GetOutputPort("mode"), gain.GetInputPort("mode"))
+    builder.Connect(gain.GetOutputPort("gain"), controller.GetInputPort("gain"))
+    builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
+    # Logged: what the metrics and figures use. The diagnostic ports `task_command` and
+    # `invariance_value` are left out: each would cost a Python evaluation per log sample.
+    return ControllerParts(
+        systems={"reference": reference, "gain": gain, "controller": controller, "design": parameters},
+        logged={
+            "task_state": controller.GetOutputPort("task_state"),
+            "actuation": controller.GetOutputPort("actuation"),
+            "reference_state": reference.GetOutputPort("reference_state"),
+            "mode": reference.GetOutputPort("mode"),
+            "gain": gain.GetOutputPort("gain"),
+        },
+    )
+
+
+def add_sampled(builder, scenario, env):
+    """The paper's controller on the link, sampled at ``hardware.control_rate``."""
+    parameters = design(scenario)
+    cfg = scenario.proposed
+    adm = scenario.admittance
+    hw = scenario.hardware
+    controller = builder.AddNamedSystem(
+        "single_link_proposed_controller",
+        SingleLinkProposedController(
+            parameters,
+            (adm.mass, adm.damping, adm.stiffness),
+            scenario.desired_position,
+            (hw.inertia, hw.damping, hw.torque_constant, hw.link_length),
+            1.0 / hw.control_rate,
+            cfg.adaptation_rate,
+            switching_law=cfg.switching_law,
+            hysteresis=cfg.hysteresis,
+        ),
+    )
+    builder.Connect(env.measured_angle, controller.GetInputPort("measured_angle"))
+    builder.Connect(env.measured_velocity, controller.GetInputPort("measured_velocity"))
+    builder.Connect(env.force, controller.GetInputPort("force_estimate"))
+    builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
+    return ControllerParts(
+        systems={"reference": controller, "controller": controller, "design": parameters},
+        logged={
+            "voltage_command": controller.GetOutputPort("voltage"),
+            "reference_state": controller.GetOutputPort("reference_state"),
+            "mode": controller.GetOutputPort("mode"),
+            "invariance_value": controller.GetOutputPort("invariance_value"),
+            "gain": controller.GetOutputPort("gain"),
+        },
+    )
