@@ -11,6 +11,7 @@ see :mod:`safeadmit_drake.laws.redundancy`.
 """
 
 import dataclasses
+import math
 
 import numpy as np
 from pydrake.math import RotationMatrix
@@ -20,8 +21,12 @@ from safeadmit_drake.laws.redundancy import (
     POSTURE_DAMPING,
     POSTURE_STIFFNESS,
     SINGULAR_TOLERANCE,
+    check_conditioning,
+    orientation_target,
     posture_acceleration,
+    prioritized_joint_acceleration,
     redundant_joint_acceleration,
+    rotation_error,
 )
 
 
@@ -30,7 +35,10 @@ class TaskSpaceState:
     """Kinematics and dynamics of the arm at one state.
 
     ``posture_acceleration`` is the null-space posture term ``v̇₀`` (``None``
-    when the arm is not redundant or has no posture term).
+    when the arm is not redundant or has no posture term). An arm with three
+    joints to spare also holds its end-effector orientation in the null space
+    of the task: ``orientation_jacobian`` ``J_ω`` and ``orientation_rhs``
+    (:func:`~safeadmit_drake.laws.redundancy.orientation_target`).
     """
 
     position: np.ndarray
@@ -41,6 +49,8 @@ class TaskSpaceState:
     bias_force: np.ndarray
     v: np.ndarray
     posture_acceleration: np.ndarray | None = None
+    orientation_jacobian: np.ndarray | None = None
+    orientation_rhs: np.ndarray | None = None
 
 
 class TaskSpaceModel:
@@ -87,6 +97,7 @@ class TaskSpaceModel:
         self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
         self.redundant = plant.num_velocities() > len(self.axes)
         self.nominal_posture = None
+        self._reference_rotation = None
         self.posture_stiffness = posture_stiffness
         self.posture_damping = posture_damping
         if self.redundant:
@@ -103,6 +114,9 @@ class TaskSpaceModel:
                     f"nominal_posture has shape {nominal_posture.shape}, expected ({self.num_positions},)"
                 )
             self.nominal_posture = nominal_posture
+            if plant.num_velocities() - len(self.axes) >= 3:
+                # Joints to spare for the orientation too: hold the one of the nominal posture.
+                self._reference_rotation = self.orientation(nominal_posture).matrix()
 
     def evaluate(self, x):
         """All task-space terms at plant state ``x = [q; v]``."""
@@ -123,13 +137,27 @@ class TaskSpaceModel:
         v = x[self.num_positions :]
         state = TaskSpaceState(p[self.axes], J @ v, J, Jdot_v, M, bias, v)
         if self.nominal_posture is not None:
-            state.posture_acceleration = posture_acceleration(
+            posture = posture_acceleration(
                 x[: self.num_positions],
                 v,
                 self.nominal_posture,
                 self.posture_stiffness,
                 self.posture_damping,
             )
+            if self._reference_rotation is not None:
+                J_w = plant.CalcJacobianSpatialVelocity(
+                    ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
+                )[:3]
+                bias_w = plant.CalcBiasSpatialAcceleration(
+                    ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
+                ).rotational()
+                R = plant.CalcRelativeTransform(ctx, self.world, self.frame).rotation().matrix()
+                error = rotation_error(R, self._reference_rotation)
+                state.orientation_jacobian = J_w
+                state.orientation_rhs = orientation_target(
+                    J_w, bias_w, error, self.posture_stiffness, self.posture_damping, v
+                )
+            state.posture_acceleration = posture
         return state
 
     def orientation(self, q):
@@ -183,9 +211,20 @@ class TaskSpaceModel:
         J = state.jacobian
         rhs = u - state.bias_acceleration
         if J.shape == (2, 2):
-            vdot = _solve_2x2(J, rhs)
+            vdot = _solve_2x2(J, rhs, singular_tolerance)
         elif J.shape[0] == J.shape[1]:
+            check_conditioning(J, singular_tolerance)
             vdot = np.linalg.solve(J, rhs)
+        elif J.shape[0] < J.shape[1] and state.orientation_jacobian is not None:
+            vdot = prioritized_joint_acceleration(
+                J,
+                state.mass_matrix,
+                rhs,
+                state.orientation_jacobian,
+                state.orientation_rhs,
+                state.posture_acceleration,
+                singular_tolerance,
+            )
         elif J.shape[0] < J.shape[1]:
             vdot = redundant_joint_acceleration(
                 J, state.mass_matrix, rhs, state.posture_acceleration, singular_tolerance
@@ -195,10 +234,14 @@ class TaskSpaceModel:
         return state.mass_matrix @ vdot + state.bias_force - J.T @ f_ext
 
 
-def _solve_2x2(A, b):
-    """``A⁻¹ b`` by Cramer's rule (a tenth of ``np.linalg.solve``'s cost at this size)."""
+def _solve_2x2(A, b, singular_tolerance):
+    """``A⁻¹ b`` by Cramer's rule (a tenth of ``np.linalg.solve``'s cost at this size).
+
+    Raises when ``σ_min(A) ≤ |det A| / ‖A‖_F`` is below ``singular_tolerance``
+    (``σ_min σ_max = |det A|`` and ``σ_max ≤ ‖A‖_F``), so no singular value is computed.
+    """
     a, c, d, e = A.ravel().tolist()
     det = a * e - c * d
-    if det == 0.0:
-        raise np.linalg.LinAlgError("singular Jacobian: the arm is at a kinematic singularity")
+    if abs(det) <= singular_tolerance * math.sqrt(a * a + c * c + d * d + e * e):
+        check_conditioning(A, singular_tolerance)  # raises with σ_min, or passes when the bound was loose
     return np.array([(e * b[0] - c * b[1]) / det, (a * b[1] - d * b[0]) / det])

@@ -84,12 +84,16 @@ def test_two_link_torque_is_the_cramer_formula_bit_for_bit_and_the_closed_form()
         np.testing.assert_allclose(tau, _craig_two_link_torque(x[:2], x[2:], u, f), rtol=1e-12, atol=1e-12)
 
 
-def test_two_link_singular_jacobian_still_raises():
+@pytest.mark.parametrize("q2, singular", [(0.0, True), (0.005, True), (0.05, False), (2.4, False)])
+def test_two_link_near_a_straight_elbow_is_a_singular_configuration(q2, singular):
+    # σ_min(J) ≈ l1 l2 |sin q2| / |J|_F: about 0.14 q2 near q2 = 0, against the tolerance 1e-3.
     model = TaskSpaceModel(TWO_LINK.make_plant())
-    state = model.evaluate(np.array([0.4, 0.0, 0.0, 0.0]))
-    state.jacobian[1] = state.jacobian[0]
-    with pytest.raises(np.linalg.LinAlgError, match="singular Jacobian"):
-        TaskSpaceModel.computed_torque(state, np.ones(2), np.zeros(2))
+    state = model.evaluate(np.array([0.4, q2, 0.0, 0.0]))
+    if singular:
+        with pytest.raises(np.linalg.LinAlgError, match="singular configuration: smallest singular value"):
+            TaskSpaceModel.computed_torque(state, np.ones(2), np.zeros(2))
+    else:
+        assert np.all(np.isfinite(TaskSpaceModel.computed_torque(state, np.ones(2), np.zeros(2))))
 
 
 def _chain_urdf(joint_axes, offsets):

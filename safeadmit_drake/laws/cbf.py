@@ -22,8 +22,9 @@ P. Tabuada, "Control barrier functions: theory and applications", European
 Control Conference (ECC), 2019.
 
 W. Xiao and C. Belta, "Control barrier functions for systems with high
-relative degree", IEEE CDC 2019; and "High order control barrier functions",
-IEEE Transactions on Automatic Control 67(7), 2022 (arXiv 2021).
+relative degree", IEEE Conference on Decision and Control (CDC), 2019; and
+"High-order control barrier functions", IEEE Transactions on Automatic
+Control 67(7), 2022 (early access 2021).
 
 Constraints
 -----------
@@ -67,8 +68,9 @@ b_lower = 2 k̄``, the width of the interval does not depend on the state:
     hi_i - lo_i = 2 (k̈_i + (α₁ + α₂) k̇_i + α₁α₂ k̄_i),
 
 so the conditions are infeasible exactly when the tightened half-width
-itself violates its HOCBF condition: ``k̄ ≤ 0`` (margin at least the
-half-width) or a box shrinking faster than the gains allow. A state outside
+itself violates its HOCBF condition, ``k̈ + (α₁ + α₂) k̇ + α₁α₂ k̄ < 0``: a
+margin larger than the half-width of a static box, or a box shrinking
+faster than the gains allow (``k̇ < -α₁α₂ k̄ / (α₁ + α₂)`` when ``k̈ = 0``). A state outside
 the box does not make them infeasible; it only moves the interval. Neither
 function raises then: both return the least-violating acceleration, the
 minimiser of the sum of squared violations of the conditions (with ``‖a_r -
@@ -78,22 +80,29 @@ this is the midpoint ``(lo_i + hi_i)/2``, which violates both conditions by
 
 Default gains
 -------------
-``α₁ = α₂ = 10 1/s`` (a critically damped ``ψ₂`` of time constant 0.1 s).
-``ψ₁ ≥ 0`` lets the reference move towards a static wall at speed ``v`` only
-once it is at least ``v/α₁`` away: 10 mm at 0.1 m/s. Coasting (``a_nom = 0``)
-towards a static wall, the filter starts braking at the distance ``v (1/α₁ +
-1/α₂) = 0.2 s · v`` (20 mm at 0.1 m/s, a twelfth of the paper's 0.25 m
-half-width), with zero deceleration at the onset and a peak of ``α v / e ≈
-0.37 m/s²`` at 0.1 m/s after ``1/α = 0.1 s``; the reference then creeps to the
-wall as ``b = v (2/α + t) e^(-α t)``. The paper's box (``k̄ ≈ 0.24 m``,
-``|k̇| ≤ 0.0075 m/s``) keeps ``k̈ + 20 k̇ + 100 k̄ ≈ 24 m/s² > 0``, far from
-infeasible. Larger gains let the reference closer to the wall at speed
-(less conservative) at the price of harder, later braking.
+``α₁ = α₂ = α = 10 1/s``: on an active wall ``b̈ + 2α ḃ + α² b = 0``, a
+critically damped approach with the double pole ``-α`` (time constant
+0.1 s), no overshoot through the wall. ``ψ₁ ≥ 0`` allows the speed ``v``
+towards a static wall only at a distance of at least ``v/α₁``: 10 mm at
+0.1 m/s. Coasting (``a_nom = 0``) towards a static wall, the filter starts
+braking at the distance ``v (1/α₁ + 1/α₂) = 0.2 s · v`` (20 mm at 0.1 m/s,
+8 % of the paper's 0.25 m half-width), with zero deceleration at the onset
+and a peak of ``α v / e`` (0.37 m/s² at 0.1 m/s) after ``1/α = 0.1 s``; the
+reference then creeps to the wall as ``b = v (2/α + t) e^(-α t)``. The
+braking is gentle next to the admittance's own accelerations, and 20 mm at
+the speeds of guided motion leaves most of the box to the compliant
+behaviour. The paper's box (``k ≥ 0.24 m``, ``|k̇| ≤ 0.0075 m/s``, no margin)
+keeps the half-width's own condition ``k̈ + 20 k̇ + 100 k̄ ≥ 23.8 m/s² > 0``,
+far from infeasible. Larger gains let the reference nearer the wall at
+speed (less conservative) at the price of harder, later braking and of
+more sensitivity to sampling.
 """
 
 import dataclasses
 
 import numpy as np
+
+from safeadmit_drake.laws.admittance import admittance_command
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,13 +147,13 @@ class HocbfResult:
 
     Attributes
     ----------
-    acceleration : ndarray, shape (m,)
+    acceleration : ndarray, shape (m,) (or (..., m) from a batch)
         ``a_r``: the QP's solution, or the least-violating acceleration when
         ``feasible`` is False.
-    active : ndarray of bool, shape (2, m)
+    active : ndarray of bool, shape (2, m) (or (..., 2, m))
         Rows upper, lower: the condition ``ψ₂ ≥ 0`` holds with equality (to
         ``1e-9 (1 + |a_r,i|)``) or is violated at ``acceleration``.
-    violation : ndarray, shape (2, m)
+    violation : ndarray, shape (2, m) (or (..., 2, m))
         ``-ψ₂`` of each violated condition at ``acceleration``, zero for the
         satisfied ones (all zero when feasible).
     feasible : bool
@@ -173,8 +182,6 @@ def nominal_acceleration(xi_r, xi_r_dot, xi_d, xi_d_dot, xi_d_ddot, f_ext, mass,
     mass, damping, stiffness : array_like, shape (m,)
         Diagonals of ``M_a``, ``D_a``, ``K_a``.
     """
-    from safeadmit_drake.laws.admittance import admittance_command
-
     e = np.asarray(xi_r, dtype=float) - xi_d
     e_dot = np.asarray(xi_r_dot, dtype=float) - xi_d_dot
     return admittance_command(e, e_dot, f_ext, mass, damping, stiffness, xi_d_ddot)
@@ -199,6 +206,7 @@ def barrier_values(xi, xi_dot, k, k_dot, params=DEFAULT_PARAMETERS):
     xi = np.asarray(xi, dtype=float)
     xi_dot = np.asarray(xi_dot, dtype=float)
     k_bar = np.asarray(k, dtype=float) - params.margin
+    k_dot = np.asarray(k_dot, dtype=float)
     b = np.stack(np.broadcast_arrays(k_bar - xi, k_bar + xi), axis=-2)
     b_dot = np.stack(np.broadcast_arrays(k_dot - xi_dot, k_dot + xi_dot), axis=-2)
     return b, b_dot + params.alpha1 * b
@@ -209,7 +217,9 @@ def hocbf_interval(xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS):
 
     ``hi = k̈ + (α₁ + α₂)(k̇ - ξ̇) + α₁α₂(k̄ - ξ)`` (upper wall) and
     ``lo = -k̈ - (α₁ + α₂)(k̇ + ξ̇) - α₁α₂(k̄ + ξ)`` (lower wall), with
-    ``k̄ = k - margin``; empty (``lo > hi``) when the walls conflict.
+    ``k̄ = k - margin``: the interval centred on ``-(α₁ + α₂)ξ̇ - α₁α₂ξ`` with
+    the state-independent half-width ``k̈ + (α₁ + α₂)k̇ + α₁α₂k̄``, empty
+    (``lo > hi``) when that is negative and the walls conflict.
 
     Parameters
     ----------
@@ -222,14 +232,12 @@ def hocbf_interval(xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS):
     -------
     lo, hi : ndarray, shape (..., m)
     """
-    xi = np.asarray(xi, dtype=float)
-    xi_dot = np.asarray(xi_dot, dtype=float)
-    k_bar = np.asarray(k, dtype=float) - params.margin
     c1 = params.alpha1 + params.alpha2
     c0 = params.alpha1 * params.alpha2
-    hi = k_ddot + c1 * (k_dot - xi_dot) + c0 * (k_bar - xi)
-    lo = -k_ddot - c1 * (k_dot + xi_dot) - c0 * (k_bar + xi)
-    return lo, hi
+    k_bar = np.asarray(k, dtype=float) - params.margin
+    half_width = np.asarray(k_ddot, dtype=float) + c1 * np.asarray(k_dot, dtype=float) + c0 * k_bar
+    centre = -(c1 * np.asarray(xi_dot, dtype=float) + c0 * np.asarray(xi, dtype=float))
+    return centre - half_width, centre + half_width
 
 
 def hocbf_constraints(xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS):
@@ -283,10 +291,15 @@ def hocbf_filter(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS)
     HocbfResult
     """
     lo, hi = hocbf_interval(xi, xi_dot, k, k_dot, k_ddot, params)
-    a_nom = np.asarray(a_nom, dtype=float)
+    a = np.atleast_1d(np.minimum(np.maximum(np.asarray(a_nom, dtype=float), lo), hi))
     conflict = lo > hi
-    a = np.where(conflict, 0.5 * (lo + hi), np.minimum(np.maximum(a_nom, lo), hi))
-    return _result(a, np.stack([a - hi, lo - a], axis=-2), not conflict.any())
+    feasible = not conflict.any()
+    if not feasible:
+        a = np.where(conflict, 0.5 * (lo + hi), a)
+    residual = np.empty(a.shape[:-1] + (2,) + a.shape[-1:])
+    np.subtract(a, hi, out=residual[..., 0, :])
+    np.subtract(lo, a, out=residual[..., 1, :])
+    return _result(a, residual, feasible)
 
 
 def hocbf_qp(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS, solver=None):
@@ -298,9 +311,11 @@ def hocbf_qp(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS, sol
     unavailable or fails, with Clarabel (about 1e-7). When the conditions are infeasible
     it does not raise: it solves ``min Σ s_j²`` s.t. ``G a_r - s ≤ w``,
     ``s ≥ 0`` for the least violations ``s*``, then ``min ‖a_r - a_nom‖²``
-    s.t. ``G a_r ≤ w + s* + δ`` (``δ`` = 1e-12 relative), and returns that
-    acceleration with ``feasible = False`` — the least-violating acceleration
-    of the module docstring, equal to :func:`hocbf_filter`'s.
+    s.t. ``G_j a_r = w_j + s*_j`` on the violated rows (every least-violating
+    acceleration meets them with equality) and ``G_j a_r ≤ w_j`` on the
+    others, and returns that acceleration with ``feasible = False``: the
+    least-violating acceleration of the module docstring, equal to
+    :func:`hocbf_filter`'s.
 
     Parameters
     ----------
@@ -320,28 +335,26 @@ def hocbf_qp(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS, sol
     RuntimeError
         When no solver reports a solution or infeasibility (e.g. iteration limits).
     """
-    from pydrake.solvers import MathematicalProgram, SolutionResult
+    from pydrake.solvers import MathematicalProgram
 
     G, w = hocbf_constraints(xi, xi_dot, k, k_dot, k_ddot, params)
     m = G.shape[1]
     a_nom = np.broadcast_to(np.asarray(a_nom, dtype=float), (m,))
 
-    def distance_program(upper):
+    def distance_program(lower, upper):
         prog = MathematicalProgram()
         a = prog.NewContinuousVariables(m, "a")
         prog.AddQuadraticErrorCost(np.eye(m), a_nom, a)
-        prog.AddLinearConstraint(G, np.full(w.size, -np.inf), upper, a)
+        prog.AddLinearConstraint(G, lower, upper, a)
         return prog, a
 
-    prog, a = distance_program(w)
+    prog, a = distance_program(np.full(w.size, -np.inf), w)
     result = _solve(prog, solver)
     feasible = result.is_success()
     if not feasible:
-        if result.get_solution_result() not in (
-            SolutionResult.kInfeasibleConstraints,
-            SolutionResult.kInfeasibleOrUnbounded,
-        ):
+        if not _reports_infeasible(result):
             raise RuntimeError(f"the HOCBF QP was not solved ({result.get_solution_result()})")
+        # Least violations s*: unique, as the minimiser of a strictly convex function of s.
         relaxed = MathematicalProgram()
         a_relaxed = relaxed.NewContinuousVariables(m, "a")
         slack = relaxed.NewContinuousVariables(w.size, "s")
@@ -356,7 +369,9 @@ def hocbf_qp(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS, sol
                 f"the least-violation QP was not solved ({relaxed_result.get_solution_result()})"
             )
         least = np.maximum(G @ relaxed_result.GetSolution(a_relaxed) - w, 0.0)
-        prog, a = distance_program(w + least + 1e-12 * (1.0 + np.abs(w)))
+        # Every least-violating a_r meets a violated row with equality, G_j a_r = w_j + s*_j.
+        violated = least > 1e-9 * (1.0 + np.abs(w))
+        prog, a = distance_program(np.where(violated, w + least, -np.inf), np.where(violated, w + least, w))
         result = _solve(prog, solver)
         if not result.is_success():
             raise RuntimeError(f"the least-violating QP was not solved ({result.get_solution_result()})")
@@ -373,6 +388,15 @@ def _result(acceleration, residual, feasible):
         active=residual >= -tolerance,
         violation=np.where(residual > tolerance, residual, 0.0),
         feasible=feasible,
+    )
+
+
+def _reports_infeasible(result):
+    from pydrake.solvers import SolutionResult
+
+    return result.get_solution_result() in (
+        SolutionResult.kInfeasibleConstraints,
+        SolutionResult.kInfeasibleOrUnbounded,
     )
 
 
@@ -402,7 +426,7 @@ def _solve(prog, solver):
         for key, value in _SOLVER_OPTIONS[name].items():
             options.SetOption(instance.solver_id(), key, value)
         result = instance.Solve(prog, None, options)
-        if result.is_success():
+        if result.is_success() or _reports_infeasible(result):
             return result
     if result is None:
         raise RuntimeError(f"none of the solvers {names} is available")

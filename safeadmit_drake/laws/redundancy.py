@@ -51,8 +51,10 @@ import numpy as np
 #: Default bound on the smallest singular value of the task Jacobian ``J``
 #: (metres per radian for a translational ``J``). Below it the arm is taken
 #: to be at a kinematic singularity. ``(J M⁻¹ Jᵀ)⁻¹`` grows as ``σ_min⁻²``, so
-#: at ``1e-6`` the task force would already be ``10¹²`` times its nominal size.
-SINGULAR_TOLERANCE = 1e-6
+#: at ``1e-3`` the task force would already be ``10⁶`` times its size at
+#: ``σ_min ≈ 1``; the two-link arm reaches it within about 7 mrad of a
+#: straight elbow, far from the poses its scenarios use (``σ_min ≥ 0.1``).
+SINGULAR_TOLERANCE = 1e-3
 
 #: Default null-space posture stiffness ``K_p`` in 1/s².
 POSTURE_STIFFNESS = 25.0
@@ -210,3 +212,86 @@ def redundant_joint_acceleration(jacobian, mass_matrix, task_rhs, posture=None, 
         return J_bar @ r
     vdot0 = np.asarray(posture, dtype=float)
     return vdot0 + J_bar @ (r - J @ vdot0)
+
+
+def rotation_error(rotation, reference):
+    """The rotation vector ``θ a`` of ``R R₀ᵀ`` (world frame), with ``θ`` in ``[0, π]``.
+
+    Parameters
+    ----------
+    rotation, reference : (3, 3) array_like
+        ``R`` and ``R₀``.
+    """
+    relative = np.asarray(rotation, dtype=float) @ np.asarray(reference, dtype=float).T
+    skew = 0.5 * np.array(
+        [relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0], relative[1, 0] - relative[0, 1]]
+    )
+    sine = np.linalg.norm(skew)
+    angle = np.arctan2(sine, 0.5 * (np.trace(relative) - 1.0))
+    return skew if sine < 1e-12 else skew * (angle / sine)
+
+
+def orientation_target(angular_jacobian, angular_bias, rotation_error_vector, stiffness, damping, v):
+    """``ω̇* - J̇_ω v`` with ``ω̇* = -K e_R - D ω``: what ``J_ω v̇`` must be to hold an orientation.
+
+    Parameters
+    ----------
+    angular_jacobian : (3, n) array_like
+        ``J_ω``, the end-effector frame's angular-velocity Jacobian.
+    angular_bias : (3,) array_like
+        ``J̇_ω v``.
+    rotation_error_vector : (3,) array_like
+        ``e_R`` (:func:`rotation_error`).
+    stiffness, damping : float
+        ``K`` (1/s²) and ``D`` (1/s).
+    v : (n,) array_like
+        Joint velocities.
+    """
+    J = np.asarray(angular_jacobian, dtype=float)
+    omega = J @ np.asarray(v, dtype=float)
+    target = -stiffness * np.asarray(rotation_error_vector, dtype=float) - damping * omega
+    return target - np.asarray(angular_bias, dtype=float)
+
+
+def prioritized_joint_acceleration(
+    jacobian, mass_matrix, task_rhs, secondary_jacobian, secondary_rhs, posture, tol=SINGULAR_TOLERANCE
+):
+    """Joint accelerations for a task, a secondary task in its null space, and a posture in what is left.
+
+    ``v̇ = v̇₁ + N z`` with ``v̇₁ = J̄ r`` (the task exactly, eq.controlinput),
+    ``N = I - J̄ J``, and ``z = (J₂N)⁺ (r₂ - J₂ v̇₁) + (I - (J₂N)⁺ J₂N) v̇₀``:
+    ``J₂ v̇ = r₂`` wherever the task leaves room (the classical task-priority
+    resolution), and the posture ``v̇₀`` acts only in the null space of both.
+    ``J v̇ = r`` always, since ``J N = 0``.
+
+    Parameters
+    ----------
+    jacobian : (m, n) array_like
+        The task Jacobian ``J``.
+    mass_matrix : (n, n) array_like
+        ``M``, for the dynamically consistent ``J̄`` (:func:`dynamically_consistent_inverse`).
+    task_rhs : (m,) array_like
+        ``r = u - J̇ v``.
+    secondary_jacobian : (k, n) array_like
+        ``J₂`` (the orientation's ``J_ω``).
+    secondary_rhs : (k,) array_like
+        ``r₂`` (:func:`orientation_target`).
+    posture : (n,) array_like
+        ``v̇₀`` (:func:`posture_acceleration`).
+    tol : float
+        Singularity tolerance of ``J``.
+
+    Returns
+    -------
+    (n,) ndarray
+    """
+    J = np.asarray(jacobian, dtype=float)
+    J_bar = dynamically_consistent_inverse(J, mass_matrix, tol)
+    N = null_space_projector(J, J_bar)
+    first = J_bar @ np.asarray(task_rhs, dtype=float)
+    J2 = np.asarray(secondary_jacobian, dtype=float)
+    J2N = J2 @ N
+    pinv = np.linalg.pinv(J2N)
+    posture = np.asarray(posture, dtype=float)
+    z = pinv @ (np.asarray(secondary_rhs, dtype=float) - J2 @ first) + posture - pinv @ (J2N @ posture)
+    return first + N @ z

@@ -7,7 +7,9 @@ from safeadmit_drake.laws.redundancy import (
     dynamically_consistent_inverse,
     null_space_projector,
     posture_acceleration,
+    prioritized_joint_acceleration,
     redundant_joint_acceleration,
+    rotation_error,
 )
 
 
@@ -122,11 +124,36 @@ def test_singular_jacobian_raises():
 
 def test_tolerance_bounds_the_smallest_singular_value():
     U = np.linalg.qr(np.random.default_rng(6).normal(size=(3, 3)))[0]
-    J = np.c_[np.diag([1.0, 0.5, 3e-7]), np.zeros((3, 2))]
+    J = np.c_[np.diag([1.0, 0.5, 3e-4]), np.zeros((3, 2))]
     J = U @ J
-    with pytest.raises(np.linalg.LinAlgError, match=r"3e-07 < 1e-06"):
+    with pytest.raises(np.linalg.LinAlgError, match=r"0.0003 < 0.001"):
         check_conditioning(J)
-    assert check_conditioning(J, tol=1e-7) == pytest.approx(3e-7)
-    assert SINGULAR_TOLERANCE == 1e-6
+    assert check_conditioning(J, tol=1e-4) == pytest.approx(3e-4)
+    assert SINGULAR_TOLERANCE == 1e-3
     with pytest.raises(np.linalg.LinAlgError):
         dynamically_consistent_inverse(np.full((2, 3), np.nan), np.eye(3))
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_a_secondary_task_in_the_null_space_leaves_the_task_exact(seed):
+    # Seven joints, a 3-D position task and a 3-D orientation task: both met, the task to 1e-12.
+    rng = np.random.default_rng(seed)
+    J, J2 = rng.normal(size=(3, 7)), rng.normal(size=(3, 7))
+    A = rng.normal(size=(7, 7))
+    M = A @ A.T + 7 * np.eye(7)
+    r, r2, posture = rng.normal(size=3), rng.normal(size=3), rng.normal(size=7)
+    vdot = prioritized_joint_acceleration(J, M, r, J2, r2, posture)
+    np.testing.assert_allclose(J @ vdot, r, atol=1e-12)
+    np.testing.assert_allclose(J2 @ vdot, r2, atol=1e-10)
+    # The posture acts only where neither task reaches: adding to it changes neither.
+    other = prioritized_joint_acceleration(J, M, r, J2, r2, posture + rng.normal(size=7))
+    np.testing.assert_allclose(J @ other, r, atol=1e-12)
+    np.testing.assert_allclose(J2 @ other, r2, atol=1e-10)
+
+
+def test_the_rotation_error_is_the_rotation_vector():
+    axis = np.array([1.0, 2.0, -2.0]) / 3.0
+    for angle in (1e-9, 0.3, 3.0):
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K  # Rodrigues
+        np.testing.assert_allclose(rotation_error(R, np.eye(3)), angle * axis, atol=1e-12)

@@ -1,0 +1,94 @@
+"""A user's own arm from a YAML file alone, its errors, and a singular pose reached at run time."""
+
+import json
+import shutil
+
+import pytest
+from safeadmit_drake.models import MODELS_FOLDER
+
+from safeadmit_drake.cli import main
+
+
+def _scenario(urdf, **arm):
+    """A scenario file for a 3-axis arm from ``urdf``, the push on x from t = 10 s."""
+    fields = {
+        "model": str(urdf),
+        "base_frame": "base",
+        "end_effector_frame": "tool",
+        "task_origin": "[0.35, 0.0, 0.25]",
+        "task_axes": "[x, y, z]",
+        "gravity": "[0.0, 0.0, -9.81]",
+        "initial_guess": "[0.0, 0.6, -1.2]",
+        **arm,
+    }
+    lines = "\n".join(f"  {key}: {value}" for key, value in fields.items())
+    three, zeros = "[1.0, 1.0, 1.0]", "[0.0, 0.0, 0.0]"
+    return f"""name: user-arm
+arm: !UrdfArm
+{lines}
+desired_position: [0.0, 0.0, 0.0]
+bound: {{offset: [0.1, 0.1, 0.1], amplitude: {zeros}, frequency: {zeros}, phase: {zeros}}}
+admittance: {{mass: {three}, damping: [15.0, 15.0, 15.0], stiffness: [10.0, 10.0, 10.0]}}
+force: {{profile: paper-smooth, amplitude: [0.6, 0.0, 0.0]}}
+disturbance: {{gain: {three}}}
+proposed:
+  compliant: {{stiffness: [10.0, 10.0, 10.0], damping: [15.0, 15.0, 15.0]}}
+  stiff: {{stiffness: [40.0, 40.0, 40.0], damping: [50.0, 50.0, 50.0]}}
+  force_bound: [1.2, 1.2, 1.2]
+  adaptation_rate: [10.0, 8.0, 8.0]
+"""
+
+
+@pytest.fixture
+def user_urdf(tmp_path):
+    """The package's small spatial arm, copied to a folder of the user's."""
+    path = tmp_path / "robots" / "my_arm.urdf"
+    path.parent.mkdir()
+    shutil.copy(MODELS_FOLDER / "spatial_3dof_arm.urdf", path)
+    return path
+
+
+def test_a_users_urdf_runs_from_a_yaml_file_alone(user_urdf, tmp_path):
+    config = tmp_path / "my_arm.yaml"
+    config.write_text(_scenario(user_urdf))
+    out = tmp_path / "run"
+    assert main(["run", str(config), "--duration", "14", "--out", str(out)]) == 0
+    run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
+    assert run["status"] == "completed" and run["mode_switches"] > 0
+    assert run["max_constraint_value"] < 0 and run["max_reference_constraint_value"] < 0
+    assert 0 <= run["orientation_drift"] < 0.5 and run["joint_limit_margin"] > 0
+    assert 0 < run["torque_limit_fraction"] < 1 and run["torque_limit_margin"] > 0
+    assert len(run["max_position"]) == 3
+
+
+@pytest.mark.parametrize(
+    "arm, field",
+    [
+        ({"model": "/nonexistent/my_arm.urdf"}, "arm.model"),
+        ({"end_effector_frame": "gripper"}, "arm.end_effector_frame"),
+        ({"task_axes": "[x, y, w]"}, "arm.task_axes"),
+        ({"task_origin": "[2.0, 0.0, 0.25]"}, "desired_position"),  # ξ_d 2 m away: out of reach
+        ({"model": "package://mine/my_arm.urdf", "package_map": "{mine: /nonexistent/folder}"},
+         "arm.package_map.mine"),
+    ],
+)
+def test_bad_arm_input_exits_2_naming_the_field(user_urdf, tmp_path, capsys, arm, field):
+    config = tmp_path / "bad.yaml"
+    config.write_text(_scenario(user_urdf, **arm))
+    assert main(["run", str(config), "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"safeadmit: error: {field}: ") and err.count("\n") == 1
+    assert "Traceback" not in err
+
+
+def test_a_singular_configuration_at_run_time_ends_the_run_with_its_time(tmp_path, capsys):
+    # Without the safety layer a push of 10 N at 10 N/m stretches the 0.6 m arm straight.
+    push = ["--set", "proposed.switching_law=off", "--set", "bound.offset=[0.7, 0.7]"]
+    push += ["--set", "force.amplitude=[5, 0]"]
+    out = tmp_path / "run"
+    assert main(["run", "paper-tracking", "--duration", "14", *push, "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "proposed run failed: LinAlgError: singular configuration" in err and "(at t = 11." in err
+    assert "Traceback" not in err
+    run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
+    assert run["status"] == "failed" and 11 < run["failure_time"] < 12 and run["ise"] is None
