@@ -1,8 +1,9 @@
 """The domain of every numeric scenario field, and the limits that keep a run bounded.
 
-:data:`FIELD_DOMAINS` is the one place that states, for each numeric field
-of :class:`~safeadmit_drake.scenarios.Scenario` (list fields element by
-element), the interval it must lie in. Every value must be finite: no field
+:data:`FIELD_DOMAINS` states, for each numeric field of
+:class:`~safeadmit_drake.scenarios.Scenario` (list fields element by
+element), the interval it must lie in; the fields of a controller's section
+state theirs beside them (:func:`bounded`). Every value must be finite: no field
 gives infinity a meaning. Each check is written as ``not (low <= x <= high)``
 so that NaN fails it. :func:`check_scenario` applies the domains and then
 the resource limits, which bound a run's time and memory:
@@ -74,131 +75,130 @@ class Domain:
         return f"must be {kind} and {zero}in {left}{self.low:g}, {self.high:g}{right}{unit}"
 
 
-def _positive(high, unit=""):
+def positive(high, unit=""):
     return Domain(0.0, high, low_open=True, unit=unit)
 
 
-def _nonnegative(high, unit=""):
+def nonnegative(high, unit=""):
     return Domain(0.0, high, unit=unit)
 
 
-def _symmetric(high, unit=""):
+def symmetric(high, unit=""):
     return Domain(-high, high, unit=unit)
 
 
 _SEED = Domain(0, 2**63 - 1, integer=True)
-_FRACTION = Domain(0.0, 1.0, low_open=True, high_open=True)
-_GAIN = _positive(1e6)
+FRACTION = Domain(0.0, 1.0, low_open=True, high_open=True)
+GAIN = positive(1e6)
 
 FIELD_DOMAINS = {
-    "duration": _positive(3600.0, "s"),
-    "desired_position": _symmetric(1e3),
-    "bound.offset": _positive(1e3),
-    "bound.amplitude": _symmetric(1e3),
-    "bound.frequency": _symmetric(1e3, "rad/s"),
-    "bound.phase": _symmetric(1e3, "rad"),
-    "admittance.mass": _GAIN,
-    "admittance.damping": _GAIN,
-    "admittance.stiffness": _GAIN,
-    "force.amplitude": _symmetric(1e4, "N"),
-    "force.times": _symmetric(1e4, "s"),
-    "force.values": _symmetric(1e4, "N"),
-    "disturbance.sine_amplitude": _symmetric(1e4, "N"),
-    "disturbance.sine_frequency": _symmetric(1e5, "rad/s"),
-    "disturbance.random_amplitude": _symmetric(1e4, "N"),
-    "disturbance.start": _symmetric(1e4, "s"),
-    "disturbance.end": _symmetric(1e4, "s"),
-    "disturbance.sample_rate": _positive(1e5, "Hz"),
+    "duration": positive(3600.0, "s"),
+    "desired_position": symmetric(1e3),
+    "bound.offset": positive(1e3),
+    "bound.amplitude": symmetric(1e3),
+    "bound.frequency": symmetric(1e3, "rad/s"),
+    "bound.phase": symmetric(1e3, "rad"),
+    "admittance.mass": GAIN,
+    "admittance.damping": GAIN,
+    "admittance.stiffness": GAIN,
+    "force.amplitude": symmetric(1e4, "N"),
+    "force.times": symmetric(1e4, "s"),
+    "force.values": symmetric(1e4, "N"),
+    "disturbance.sine_amplitude": symmetric(1e4, "N"),
+    "disturbance.sine_frequency": symmetric(1e5, "rad/s"),
+    "disturbance.random_amplitude": symmetric(1e4, "N"),
+    "disturbance.start": symmetric(1e4, "s"),
+    "disturbance.end": symmetric(1e4, "s"),
+    "disturbance.sample_rate": positive(1e5, "Hz"),
     "disturbance.seed": _SEED,
-    "disturbance.gain": _symmetric(1e4),
-    "proposed.compliant.stiffness": _GAIN,
-    "proposed.compliant.damping": _GAIN,
-    "proposed.stiff.stiffness": _GAIN,
-    "proposed.stiff.damping": _GAIN,
-    "proposed.hysteresis": _positive(1e3),
-    "proposed.disturbance_bound": _nonnegative(1e4),
-    "proposed.envelope": _nonnegative(1e3),
-    "proposed.force_bound": _nonnegative(1e4, "N"),
-    "proposed.adaptation_rate": _GAIN,
-    "hardware.inertia": _positive(1e3, "kg m²"),
-    "hardware.damping": _nonnegative(1e3, "N m s/rad"),
-    "hardware.torque_constant": _positive(1e3, "N m/V"),
-    "hardware.link_length": _positive(1e2, "m"),
-    "hardware.voltage_limit": _positive(1e4, "V"),
-    "hardware.control_rate": _positive(1e5, "Hz"),
+    "disturbance.gain": symmetric(1e4),
+    "hardware.inertia": positive(1e3, "kg m²"),
+    "hardware.damping": nonnegative(1e3, "N m s/rad"),
+    "hardware.torque_constant": positive(1e3, "N m/V"),
+    "hardware.link_length": positive(1e2, "m"),
+    "hardware.voltage_limit": positive(1e4, "V"),
+    "hardware.control_rate": positive(1e5, "Hz"),
     "hardware.encoder_counts": Domain(1, 2**31, integer=True),
-    "hardware.tachometer_noise": _nonnegative(1e3, "rad/s"),
+    "hardware.tachometer_noise": nonnegative(1e3, "rad/s"),
     "hardware.noise_seed": _SEED,
-    "hardware.observer_gain": _positive(1e5, "1/s"),
-    "invariance.gamma": Domain(-1e6, 0.0, high_open=True, unit="m/s²"),
-    "invariance.pull_back": _nonnegative(1e6, "1/s²"),
-    "invariance.margin": _nonnegative(1e3),
-    "invariance.sample_period": _nonnegative(10.0, "s"),
-    "invariance.blend_band": _positive(1e3),
-    "ablf.kappa1": _GAIN,
-    "ablf.kappa2": _GAIN,
-    "ablf.beta": _GAIN,
-    "ablf.margin": _nonnegative(1e3),
-    "ablf.band": _positive(1e3),
-    "ablf.clip": _FRACTION,
-    "ppc.rho_initial": _positive(1e3),
-    "ppc.rho_final": _positive(1e3),
-    "ppc.decay_rate": _nonnegative(1e6, "1/s"),
-    "ppc.k1": _GAIN,
-    "ppc.k2": _GAIN,
-    "ppc.margin": _nonnegative(1e3),
-    "ppc.band": _positive(1e3),
-    "ppc.clip": _FRACTION,
-    "simulator.max_step_size": _positive(10.0, "s"),
+    "hardware.observer_gain": positive(1e5, "1/s"),
+    "simulator.max_step_size": positive(10.0, "s"),
     "simulator.accuracy": Domain(1e-12, 1.0),
     "simulator.start_time": Domain(0.0, 0.0, unit="s (a run starts at t = 0; set duration)"),
     "simulator.target_realtime_rate": Domain(0.1, 1e3, zero=True),
-    "log_period": _positive(3600.0, "s"),
+    "log_period": positive(3600.0, "s"),
     "witness_accuracy": Domain(1e-12, 1.0),
     "max_steps": Domain(1, 10_000_000, integer=True),
-    "arm.end_effector_point": _symmetric(1e3, "m"),
-    "arm.task_origin": _symmetric(1e3, "m"),
-    "arm.gravity": _symmetric(1e3, "m/s²"),
-    "arm.initial_positions": _symmetric(1e3),
-    "arm.initial_guess": _symmetric(1e3),
-    "arm.posture_stiffness": _nonnegative(1e6, "1/s²"),
-    "arm.posture_damping": _nonnegative(1e6, "1/s"),
+    "arm.end_effector_point": symmetric(1e3, "m"),
+    "arm.task_origin": symmetric(1e3, "m"),
+    "arm.gravity": symmetric(1e3, "m/s²"),
+    "arm.initial_positions": symmetric(1e3),
+    "arm.initial_guess": symmetric(1e3),
+    "arm.posture_stiffness": nonnegative(1e6, "1/s²"),
+    "arm.posture_damping": nonnegative(1e6, "1/s"),
 }
-"""Dotted field path -> :class:`Domain` of its value (of each element, for a list)."""
+"""Dotted field path -> :class:`Domain` of its value (of each element, for a list).
+
+A controller's section states its fields' domains beside them (:func:`bounded`,
+in :mod:`safeadmit_drake.controllers`); every other numeric field's is here."""
+
+
+def bounded(default, domain):
+    """A dataclass field whose :class:`Domain` is stated beside it (a controller's section).
+
+    ``default`` is a value, or a list copied for each instance.
+    """
+    metadata = {"domain": domain}
+    if isinstance(default, list):
+        return dataclasses.field(default_factory=lambda: list(default), metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
 
 
 def numeric_fields(node, prefix=""):
-    """``(path, value)`` of every numeric leaf of a scenario (lists flattened to their elements).
+    """``(path, value, domain)`` of every numeric leaf of a scenario (lists flattened to their elements).
 
+    The domain is the field's own (:func:`bounded`) or that of :data:`FIELD_DOMAINS`.
     Booleans and strings are not numeric; a null optional field is skipped.
     """
+    own = _field_domains(type(node))
     for name, hint in field_hints(type(node)).items():
         path = f"{prefix}{name}"
         value = getattr(node, name)
         if field_hints(type(value)):
             yield from numeric_fields(value, f"{path}.")
         elif _is_numeric_hint(hint):
-            yield from ((path, item) for item in _flatten(value))
+            domain = own.get(name) or FIELD_DOMAINS[path]
+            yield from ((path, item, domain) for item in _flatten(value))
 
 
 def numeric_paths(cls, prefix=""):
-    """The dotted path of every numeric field of the schema ``cls`` (from its types, not values).
+    """``(path, domain)`` of every numeric field of the schema ``cls`` (from its types, not values).
 
-    A union of dataclasses (``arm``) contributes the fields of each variant.
+    A union of dataclasses (``arm``) contributes the fields of each variant;
+    ``domain`` is the field's own, or None when :data:`FIELD_DOMAINS` must state it.
     """
+    own = _field_domains(cls)
     for name, hint in field_hints(cls).items():
         path = f"{prefix}{name}"
         variants = [arg for arg in typing.get_args(hint) if field_hints(arg)]
         if field_hints(hint):
             yield from numeric_paths(hint, f"{path}.")
         elif variants:
-            yield from dict.fromkeys(p for variant in variants for p in numeric_paths(variant, f"{path}."))
+            found = {p: d for variant in variants for p, d in numeric_paths(variant, f"{path}.")}
+            yield from found.items()
         elif _is_numeric_hint(hint):
-            yield path
+            yield path, own.get(name)
+
+
+def _field_domains(cls):
+    if not dataclasses.is_dataclass(cls):
+        return {}
+    fields = dataclasses.fields(cls)
+    return {field.name: field.metadata["domain"] for field in fields if "domain" in field.metadata}
 
 
 def check_scenario(scenario):
-    """Check every numeric field against :data:`FIELD_DOMAINS`, then the resource limits.
+    """Check every numeric field against its domain, then the resource limits.
 
     Raises
     ------
@@ -206,8 +206,7 @@ def check_scenario(scenario):
         Naming the first field out of its domain, with the domain in the
         message, or the field whose limit a run would exceed.
     """
-    for path, value in numeric_fields(scenario):
-        domain = FIELD_DOMAINS[path]
+    for path, value, domain in numeric_fields(scenario):
         if not domain.contains(value):
             raise ScenarioError(path, f"{domain.describe()}, got {value!r}")
     _check_limits(scenario)
@@ -242,13 +241,6 @@ def _check_limits(scenario):
             raise ScenarioError(
                 f"force.{name}", f"{rows} rows exceed the limit of {MAX_FORCE_TABLE_ROWS}"
             )
-    period = scenario.invariance.sample_period
-    if "invariance" in scenario.controllers and period > 0 and scenario.duration / period > steps:
-        raise ScenarioError(
-            "invariance.sample_period",
-            f"duration / sample_period = {scenario.duration / period:.4g} samples exceeds "
-            f"max_steps = {steps}",
-        )
 
 
 def field_hints(cls):

@@ -14,6 +14,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
 from safeadmit_drake.arms.config import ArmConfig, UrdfArm
+from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import check_scenario, field_hints
 
@@ -68,97 +69,6 @@ class DisturbanceConfig:
 
 
 @dataclasses.dataclass
-class ModeConfig:
-    """One reference mode ``A_p = [[0, I], [-diag(stiffness), -diag(damping)]]``."""
-
-    stiffness: list[float] = dataclasses.field(default_factory=lambda: [10.0, 10.0])
-    damping: list[float] = dataclasses.field(default_factory=lambda: [15.0, 15.0])
-
-
-@dataclasses.dataclass
-class ProposedConfig:
-    """The switched model-reference admittance controller of the paper.
-
-    ``envelope`` overrides ``D̄`` (computed from ``disturbance_bound`` by
-    eq.errorset when null). ``force_bound`` is ``f̄`` of eq.A2cond per axis
-    (N), the largest ``|f_i|`` the design admits: a design assumption, not
-    read from the force the run applies; a run whose force exceeds it runs
-    and reports ``max_force_over_bound``. ``lyapunov`` is ``paper`` (the
-    paper's 𝒫, checked to be a CQLF) or ``sdp`` (solved for the given modes).
-    """
-
-    compliant: ModeConfig = dataclasses.field(default_factory=ModeConfig)
-    stiff: ModeConfig = dataclasses.field(
-        default_factory=lambda: ModeConfig(stiffness=[40.0, 40.0], damping=[50.0, 50.0])
-    )
-    switching_law: str = "hysteresis"
-    hysteresis: float = 1e-3
-    disturbance_bound: float = 0.15
-    envelope: typing.Optional[float] = None
-    force_bound: list[float] = dataclasses.field(default_factory=lambda: [2.0, 2.0])
-    gain_init: str = "nominal"
-    adaptation_rate: list[float] = dataclasses.field(default_factory=lambda: [10.0, 8.0])
-    lyapunov: str = "paper"
-
-
-@dataclasses.dataclass
-class InvarianceConfig:
-    """The invariance-control baseline (Kimmel and Hirche 2017, reconstructed).
-
-    ``gamma`` is the braking ``γ < 0`` of eq.Phidef, ``pull_back`` the
-    recovery gain ``c`` (1/s²), ``margin`` tightens the box to
-    ``k_c - margin``. ``sample_period`` is the period of a sampled (digital)
-    law; 0 makes the input a pure function of the state. ``blended``
-    selects the blended reconstruction with band ``blend_band``.
-    """
-
-    gamma: float = -2.0
-    pull_back: float = 100.0
-    margin: float = 1e-3
-    sample_period: float = 0.0
-    blended: bool = False
-    blend_band: float = 0.01
-
-
-@dataclasses.dataclass
-class AblfConfig:
-    """The ABLF baseline (Tee, Yan and Li 2010, reconstructed).
-
-    Gains ``kappa1, kappa2, beta``; the admittance reference is soft-clipped
-    into ``k_c - margin`` with band ``band``; ``clip`` is the fraction of the
-    barrier distance beyond which ``z₁`` is clipped.
-    """
-
-    kappa1: float = 5.0
-    kappa2: float = 20.0
-    beta: float = 1e-3
-    margin: float = 0.01
-    band: float = 0.05
-    clip: float = 0.999
-
-
-@dataclasses.dataclass
-class PpcConfig:
-    """The PPC baseline (Bechlioulis–Rovithakis form, reconstructed).
-
-    Funnel ``ρ(t) = (rho_initial - rho_final) e^{-decay_rate t} + rho_final``,
-    gains ``k1, k2``. ``reference`` is ``clipped`` (the admittance reference
-    soft-clipped into ``k_c - ρ - margin`` with band ``band``) or ``raw``;
-    ``clip`` is the largest ``|e|/ρ`` used in the law.
-    """
-
-    rho_initial: float = 0.05
-    rho_final: float = 0.01
-    decay_rate: float = 1.0
-    k1: float = 2.0
-    k2: float = 20.0
-    reference: str = "clipped"
-    margin: float = 0.0
-    band: float = 0.05
-    clip: float = 0.999
-
-
-@dataclasses.dataclass
 class HardwareConfig:
     """The single-link experiment (``arm: !SingleLinkArm {}``; eq.hardwareeq).
 
@@ -190,8 +100,11 @@ class HardwareConfig:
 
 
 @dataclasses.dataclass
-class Scenario:
+class _ScenarioFields:
     """A complete run: arm, task, force, disturbance, controllers, numerics.
+
+    Each controller registered in :data:`~safeadmit_drake.controllers.CONTROLLER_NAMES`
+    adds its section, named after it, of its module's ``Config`` type.
 
     ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its
     accuracy). ``witness_accuracy`` is the context accuracy that sets the
@@ -214,11 +127,7 @@ class Scenario:
     admittance: AdmittanceConfig = dataclasses.field(default_factory=AdmittanceConfig)
     force: ForceConfig = dataclasses.field(default_factory=ForceConfig)
     disturbance: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
-    proposed: ProposedConfig = dataclasses.field(default_factory=ProposedConfig)
     hardware: HardwareConfig = dataclasses.field(default_factory=HardwareConfig)
-    invariance: InvarianceConfig = dataclasses.field(default_factory=InvarianceConfig)
-    ablf: AblfConfig = dataclasses.field(default_factory=AblfConfig)
-    ppc: PpcConfig = dataclasses.field(default_factory=PpcConfig)
     simulator: SimulatorConfig = dataclasses.field(
         default_factory=lambda: SimulatorConfig(
             integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.1
@@ -227,6 +136,20 @@ class Scenario:
     log_period: float = 0.01
     witness_accuracy: typing.Optional[float] = 1e-2
     max_steps: int = 1_000_000
+
+
+def _controller_sections():
+    """``(name, Config, field)`` of each registered controller's section."""
+    sections = []
+    for name in CONTROLLER_NAMES:
+        config = controller_module(name).Config
+        sections.append((name, config, dataclasses.field(default_factory=config)))
+    return sections
+
+
+Scenario = dataclasses.make_dataclass("Scenario", _controller_sections(), bases=(_ScenarioFields,))
+Scenario.__doc__ = _ScenarioFields.__doc__
+Scenario.__module__ = __name__
 
 
 NAMED_SCENARIO_FOLDER = pathlib.Path(__file__).with_name("named_scenarios")

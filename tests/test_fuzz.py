@@ -26,7 +26,7 @@ from hypothesis import strategies as st
 from safeadmit_drake.cli import main
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS
-from safeadmit_drake.scenario_domains import FIELD_DOMAINS
+from safeadmit_drake.scenario_domains import FIELD_DOMAINS, numeric_paths
 from safeadmit_drake.scenarios import Scenario, field_type, scenario_names
 
 STEP_BUDGET = 4000
@@ -37,6 +37,9 @@ CASE_TIME_LIMIT = 60.0
 
 EXAMPLES = int(os.environ.get("SAFEADMIT_FUZZ_EXAMPLES", "60"))
 RANDOM = os.environ.get("SAFEADMIT_FUZZ_RANDOM") == "1"
+
+DOMAINS = {path: own or FIELD_DOMAINS.get(path) for path, own in numeric_paths(Scenario)}
+"""Every numeric field's domain."""
 
 CHOICES = {
     "arm.model": [
@@ -80,7 +83,7 @@ def _yaml(value):
 
 
 def _in_domain(path):
-    domain = FIELD_DOMAINS[path]
+    domain = DOMAINS[path]
     low, high = max(domain.low, -1e3), min(domain.high, 1e3)
     if path in KEEP_SHORT:
         high = KEEP_SHORT[path] or 1e3
@@ -120,7 +123,7 @@ def overrides(draw):
     """One ``path=value`` string: a numeric field, a choice, a flag, a list of controllers or junk."""
     kind = draw(st.sampled_from(["numeric"] * 6 + ["choice", "flag", "controllers", "unknown", "garbage"]))
     if kind == "numeric":
-        path = draw(st.sampled_from(sorted(FIELD_DOMAINS)))
+        path = draw(st.sampled_from(sorted(DOMAINS)))
         value = draw(st.one_of(_numeric_value(path).map(_yaml), GARBAGE))
     elif kind == "choice":
         path = draw(st.sampled_from(sorted(CHOICES)))
@@ -136,7 +139,7 @@ def overrides(draw):
         path = draw(st.sampled_from(["foo", "proposed.foo", "bound.offset.x", "simulator.bar", ""]))
         value = "1"
     else:
-        path = draw(st.sampled_from(sorted(FIELD_DOMAINS) + sorted(CHOICES)))
+        path = draw(st.sampled_from(sorted(DOMAINS) + sorted(CHOICES)))
         value = draw(GARBAGE)
     return f"{path}={value}"
 

@@ -6,6 +6,7 @@ import pytest
 
 from safeadmit_drake.arms import make_arm
 from safeadmit_drake.cli import main
+from safeadmit_drake.controllers import invariance
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import (
     FIELD_DOMAINS,
@@ -22,11 +23,16 @@ TABLE = ["force.profile=table", "force.times=[0, 1]", "force.values=[[0, 0], [0,
 """A valid force table, so that force.times and force.values hold elements."""
 
 
+DOMAINS = {path: domain or FIELD_DOMAINS.get(path) for path, domain in numeric_paths(Scenario)}
+"""Every numeric field's domain: its own (a controller's section) or the table's."""
+
+
 def test_every_numeric_field_of_the_schema_has_a_domain():
-    # No field unchecked, and no domain for a field that is gone.
-    assert set(numeric_paths(Scenario)) == set(FIELD_DOMAINS)
-    visited = {path for path, _ in numeric_fields(load_scenario("paper-tracking", overrides=TABLE))}
-    assert visited == set(FIELD_DOMAINS) - {"proposed.envelope", "arm.initial_positions"}  # null, empty
+    # No field unchecked, and no domain in the table for a field that is gone or states its own.
+    assert all(domain is not None for domain in DOMAINS.values())
+    assert {path for path, own in numeric_paths(Scenario) if own is None} == set(FIELD_DOMAINS)
+    visited = {path for path, _, _ in numeric_fields(load_scenario("paper-tracking", overrides=TABLE))}
+    assert visited == set(DOMAINS) - {"proposed.envelope", "arm.initial_positions"}  # null, empty
 
 
 @pytest.mark.parametrize("name", scenario_names())
@@ -51,7 +57,7 @@ def _override(path, value):
 
 
 @pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
-@pytest.mark.parametrize("path", sorted(FIELD_DOMAINS))
+@pytest.mark.parametrize("path", sorted(DOMAINS))
 def test_non_finite_values_name_the_field(path, value):
     # An integer field refuses a float already when the YAML is typed.
     with pytest.raises(ScenarioError, match=r"must be finite|Expected a <class 'int'>") as info:
@@ -59,9 +65,9 @@ def test_non_finite_values_name_the_field(path, value):
     assert info.value.field == path
 
 
-@pytest.mark.parametrize("path", sorted(p for p, d in FIELD_DOMAINS.items() if d.high > 0))
+@pytest.mark.parametrize("path", sorted(p for p, d in DOMAINS.items() if d.high > 0))
 def test_values_above_the_upper_limit_name_the_field_and_the_limit(path):
-    domain = FIELD_DOMAINS[path]
+    domain = DOMAINS[path]
     too_large = domain.high * 10 + 1
     with pytest.raises(ScenarioError) as info:
         load_scenario("paper-tracking", overrides=[*TABLE, _override(path, repr(float(too_large)))])
@@ -87,8 +93,6 @@ def test_domain_membership():
         (["duration=100", "log_period=1e-5"], "log_period", str(MAX_LOG_SAMPLES)),
         (["disturbance.sample_rate=1e5", "disturbance.end=100"], "disturbance.sample_rate",
          str(MAX_DISTURBANCE_SAMPLES)),
-        (["controllers=[invariance]", "invariance.sample_period=1e-6"], "invariance.sample_period",
-         "max_steps = 1000000"),
         (["max_steps=10", "duration=30"], "simulator.max_step_size", "max_steps = 10"),
     ],
 )
@@ -124,3 +128,10 @@ def test_the_command_line_refuses_non_finite_and_unbounded_values(argv, field, t
     err = capsys.readouterr().err
     assert err.startswith(f"safeadmit: error: {field}:") and err.count("\n") == 1
     assert not (tmp_path / "never").exists()
+
+
+def test_the_sampled_invariance_law_is_bounded_by_max_steps():
+    scenario = load_scenario("paper-tracking", overrides=["invariance.sample_period=1e-6"])
+    with pytest.raises(ScenarioError, match="max_steps = 1000000") as info:
+        invariance.design(scenario)
+    assert info.value.field == "invariance.sample_period"

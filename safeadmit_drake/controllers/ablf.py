@@ -4,6 +4,7 @@
 :class:`AblfController`; :func:`add_sampled` runs :func:`ablf_command` at the testbed's rate.
 """
 
+import dataclasses
 
 from safeadmit_drake.controllers.baseline_parts import (
     BaselineDesign,
@@ -12,8 +13,26 @@ from safeadmit_drake.controllers.baseline_parts import (
     connect_continuous,
 )
 from safeadmit_drake.laws.ablf import ablf_command
+from safeadmit_drake.scenario_domains import FRACTION, GAIN, bounded, nonnegative, positive
 from safeadmit_drake.systems.ablf_controller import AblfController
 from safeadmit_drake.validation import require_inner_box, validate_common
+
+
+@dataclasses.dataclass
+class Config:
+    """The ``ablf`` section: the ABLF baseline (Tee, Yan and Li 2010, reconstructed).
+
+    Gains ``kappa1, kappa2, beta``; the admittance reference is soft-clipped
+    into ``k_c - margin`` with band ``band``; ``clip`` is the fraction of the
+    barrier distance beyond which ``z₁`` is clipped.
+    """
+
+    kappa1: float = bounded(5.0, GAIN)
+    kappa2: float = bounded(20.0, GAIN)
+    beta: float = bounded(1e-3, GAIN)
+    margin: float = bounded(0.01, nonnegative(1e3))
+    band: float = bounded(0.05, positive(1e3))
+    clip: float = bounded(0.999, FRACTION)
 
 
 def design(scenario):

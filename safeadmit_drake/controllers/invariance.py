@@ -5,6 +5,8 @@
 testbed's rate.
 """
 
+import dataclasses
+
 import numpy as np
 
 from safeadmit_drake.controllers.baseline_parts import (
@@ -15,8 +17,28 @@ from safeadmit_drake.controllers.baseline_parts import (
 )
 from safeadmit_drake.laws.admittance import admittance_command
 from safeadmit_drake.laws.invariance_control import invariance_command
+from safeadmit_drake.scenario_domains import Domain, bounded, nonnegative, positive
 from safeadmit_drake.systems.invariance_controller import InvarianceController
-from safeadmit_drake.validation import require_inner_box, validate_common
+from safeadmit_drake.validation import require, require_inner_box, validate_common
+
+
+@dataclasses.dataclass
+class Config:
+    """The ``invariance`` section: the invariance-control baseline (Kimmel and Hirche 2017, reconstructed).
+
+    ``gamma`` is the braking ``γ < 0`` of eq.Phidef, ``pull_back`` the
+    recovery gain ``c`` (1/s²), ``margin`` tightens the box to
+    ``k_c - margin``. ``sample_period`` is the period of a sampled (digital)
+    law; 0 makes the input a pure function of the state. ``blended``
+    selects the blended reconstruction with band ``blend_band``.
+    """
+
+    gamma: float = bounded(-2.0, Domain(-1e6, 0.0, high_open=True, unit="m/s²"))
+    pull_back: float = bounded(100.0, nonnegative(1e6, "1/s²"))
+    margin: float = bounded(1e-3, nonnegative(1e3))
+    sample_period: float = bounded(0.0, nonnegative(10.0, "s"))
+    blended: bool = False
+    blend_band: float = bounded(0.01, positive(1e3))
 
 
 def design(scenario):
@@ -24,6 +46,13 @@ def design(scenario):
     bound = validate_common(scenario)
     cfg = scenario.invariance
     require_inner_box(scenario, bound, cfg.margin, "invariance.margin")
+    period = cfg.sample_period
+    require(
+        period == 0 or scenario.duration / period <= scenario.max_steps,
+        "invariance.sample_period",
+        f"duration / sample_period = {scenario.duration / max(period, 1e-300):.4g} samples exceeds "
+        f"max_steps = {scenario.max_steps}",
+    )
     return BaselineDesign(bound, 0.0)
 
 

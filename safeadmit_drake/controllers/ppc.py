@@ -4,6 +4,7 @@
 :class:`PpcController`; :func:`add_sampled` runs :func:`ppc_command` at the testbed's rate.
 """
 
+import dataclasses
 
 from safeadmit_drake.controllers.baseline_parts import (
     BaselineDesign,
@@ -12,8 +13,30 @@ from safeadmit_drake.controllers.baseline_parts import (
     connect_continuous,
 )
 from safeadmit_drake.laws.ppc import performance_function, ppc_command
+from safeadmit_drake.scenario_domains import FRACTION, GAIN, bounded, nonnegative, positive
 from safeadmit_drake.systems.ppc_controller import PPC_REFERENCES, PpcController
 from safeadmit_drake.validation import require, require_inner_box, validate_common
+
+
+@dataclasses.dataclass
+class Config:
+    """The ``ppc`` section: the PPC baseline (Bechlioulis–Rovithakis form, reconstructed).
+
+    Funnel ``ρ(t) = (rho_initial - rho_final) e^{-decay_rate t} + rho_final``,
+    gains ``k1, k2``. ``reference`` is ``clipped`` (the admittance reference
+    soft-clipped into ``k_c - ρ - margin`` with band ``band``) or ``raw``;
+    ``clip`` is the largest ``|e|/ρ`` used in the law.
+    """
+
+    rho_initial: float = bounded(0.05, positive(1e3))
+    rho_final: float = bounded(0.01, positive(1e3))
+    decay_rate: float = bounded(1.0, nonnegative(1e6, "1/s"))
+    k1: float = bounded(2.0, GAIN)
+    k2: float = bounded(20.0, GAIN)
+    reference: str = "clipped"
+    margin: float = bounded(0.0, nonnegative(1e3))
+    band: float = bounded(0.05, positive(1e3))
+    clip: float = bounded(0.999, FRACTION)
 
 
 def design(scenario):

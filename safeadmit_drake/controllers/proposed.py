@@ -7,6 +7,7 @@ eq.errorset, eq.Kuplaw); :func:`add_continuous` wires it for a continuous arm
 """
 
 import dataclasses
+import typing
 
 import numpy as np
 
@@ -29,11 +30,46 @@ from safeadmit_drake.laws.lyapunov import (
     is_common_lyapunov,
 )
 from safeadmit_drake.laws.switching import SWITCHING_LAWS
+from safeadmit_drake.scenario_domains import GAIN, bounded, nonnegative, positive
 from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS, AdaptiveGain
 from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
 from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceModel
 from safeadmit_drake.systems.task_space_admittance_controller import TaskSpaceAdmittanceController
 from safeadmit_drake.validation import require_size, validate_common
+
+
+@dataclasses.dataclass
+class ModeConfig:
+    """One reference mode ``A_p = [[0, I], [-diag(stiffness), -diag(damping)]]``."""
+
+    stiffness: list[float] = bounded([10.0, 10.0], GAIN)
+    damping: list[float] = bounded([15.0, 15.0], GAIN)
+
+
+@dataclasses.dataclass
+class Config:
+    """The ``proposed`` section: the switched model-reference admittance controller of the paper.
+
+    ``envelope`` overrides ``D̄`` (computed from ``disturbance_bound`` by
+    eq.errorset when null). ``force_bound`` is ``f̄`` of eq.A2cond per axis
+    (N), the largest ``|f_i|`` the design admits: a design assumption, not
+    read from the force the run applies; a run whose force exceeds it runs
+    and reports ``max_force_over_bound``. ``lyapunov`` is ``paper`` (the
+    paper's 𝒫, checked to be a CQLF) or ``sdp`` (solved for the given modes).
+    """
+
+    compliant: ModeConfig = dataclasses.field(default_factory=ModeConfig)
+    stiff: ModeConfig = dataclasses.field(
+        default_factory=lambda: ModeConfig(stiffness=[40.0, 40.0], damping=[50.0, 50.0])
+    )
+    switching_law: str = "hysteresis"
+    hysteresis: float = bounded(1e-3, positive(1e3))
+    disturbance_bound: float = bounded(0.15, nonnegative(1e4))
+    envelope: typing.Optional[float] = bounded(None, nonnegative(1e3))
+    force_bound: list[float] = bounded([2.0, 2.0], nonnegative(1e4, "N"))
+    gain_init: str = "nominal"
+    adaptation_rate: list[float] = bounded([10.0, 8.0], GAIN)
+    lyapunov: str = "paper"
 
 
 @dataclasses.dataclass
