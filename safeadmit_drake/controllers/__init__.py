@@ -18,6 +18,7 @@ CONTROLLER_NAMES = (
     "invariance",
     "ablf",
     "ppc",
+    "cbf",
 )
 """The registry: each name is the module ``safeadmit_drake.controllers.NAME``."""
 

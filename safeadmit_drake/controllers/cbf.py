@@ -1,0 +1,117 @@
+"""A high-order control-barrier-function safety filter on the admittance reference.
+
+The reference ``ξ_r`` integrates the admittance acceleration filtered, at
+every evaluation, by the HOCBF quadratic program of
+:mod:`safeadmit_drake.laws.cbf` (relative degree 2, the same time-varying box
+shrunk by ``margin``), solved with Drake's ``MathematicalProgram`` (OSQP, or
+Clarabel), or in closed form (``solver: closed_form``, the same solution).
+The arm tracks the filtered reference with a computed torque,
+``u = ξ̈_r + K_d(ξ̇_r - ξ̇) + K_p(ξ_r - ξ)`` (eq.controlinput). The
+reference's guarantee is the filter's: it stays inside ``k - margin``.
+There is no sampled version for the single-link testbed.
+"""
+
+import dataclasses
+
+import numpy as np
+
+from safeadmit_drake.controllers.baseline_parts import (
+    BaselineDesign,
+    admittance_arguments,
+    connect_continuous,
+)
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.laws.cbf import HocbfParameters
+from safeadmit_drake.scenario_domains import GAIN, bounded, nonnegative
+from safeadmit_drake.systems.baseline_controller import BaselineController
+from safeadmit_drake.validation import require, require_inner_box, validate_common
+
+SOLVERS = {"qp": "qp", "closed_form": "closed_form"}
+"""``cbf.solver`` -> the method of :meth:`HocbfParameters.filter`."""
+
+
+@dataclasses.dataclass
+class Config:
+    """The ``cbf`` section: class-K gains ``alpha1, alpha2`` (1/s), the box ``margin``,
+    the tracking gains ``kp`` (1/s²) and ``kd`` (1/s), and the ``solver``."""
+
+    alpha1: float = bounded(10.0, GAIN)
+    alpha2: float = bounded(10.0, GAIN)
+    margin: float = bounded(0.01, nonnegative(1e3))
+    kp: float = bounded(400.0, GAIN)
+    kd: float = bounded(40.0, GAIN)
+    solver: str = "qp"
+
+
+def design(scenario):
+    """Validate the ``cbf`` section; returns a :class:`BaselineDesign` whose envelope is ``margin``.
+
+    The filter is feasible at every time when the tightened half-width meets
+    its own condition, ``k̈ + (α₁ + α₂) k̇ + α₁α₂ (k - margin) > 0``; with
+    ``k = c + a sin(ωt + φ)`` that holds when ``α₁α₂ (c - |a| - margin) >
+    |a| (ω² + (α₁ + α₂)|ω|)``.
+    """
+    bound = validate_common(scenario)
+    cfg = scenario.cbf
+    require(cfg.solver in SOLVERS, "cbf.solver", f"expected one of {list(SOLVERS)}, got {cfg.solver!r}")
+    require_inner_box(scenario, bound, cfg.margin, "cbf.margin")
+    product, total = cfg.alpha1 * cfg.alpha2, cfg.alpha1 + cfg.alpha2
+    room = product * (bound.minimum() - cfg.margin)
+    need = np.abs(bound.amplitude) * (bound.frequency**2 + total * np.abs(bound.frequency))
+    if np.any(room <= need):
+        axis = int(np.argmax(need - room))
+        raise ScenarioError(
+            "cbf.alpha1",
+            f"the box on axis {axis} shrinks faster than the filter can brake: raise alpha1 and alpha2",
+        )
+    return BaselineDesign(bound, float(cfg.margin))
+
+
+class CbfController(BaselineController):
+    """The HOCBF-filtered admittance reference, tracked by a computed torque.
+
+    Ports as :class:`BaselineController`; ``admittance_state`` is the
+    filtered reference ``[ξ_r - ξ_d; ξ̇_r]`` itself, and ``reference_state``
+    the same. Parameters: ``task_model``, then ``virtual_mass, damping,
+    stiffness, desired_position, bound`` as :class:`BaselineController`, and
+    the filter's :class:`HocbfParameters`, its ``method`` and the gains
+    ``kp``, ``kd``.
+    """
+
+    def __init__(self, task_model, *admittance_and_bound, parameters, method, kp, kd):
+        super().__init__(task_model, *admittance_and_bound)
+        self._parameters, self._method = parameters, method
+        self._kp, self._kd = float(kp), float(kd)
+
+    def _admittance_acceleration(self, context, x):
+        """``ë_r``: the admittance acceleration, filtered into the HOCBF interval."""
+        m = self._m
+        a_nom = super()._admittance_acceleration(context, x)
+        k, k_dot, k_ddot = self._bound.evaluate(context.get_time())
+        result = self._parameters.filter(a_nom, self._xi_d + x[:m], x[m:], k, k_dot, k_ddot, self._method)
+        return np.asarray(result.acceleration, dtype=float)
+
+    def DoCalcTimeDerivatives(self, context, derivatives):
+        _, xi_r_dot, accel = self._reference.Eval(context)  # the filter is solved once per state
+        derivatives.get_mutable_vector().SetFromVector(np.concatenate([xi_r_dot, accel]))
+
+    def _calc_command(self, context):
+        xi_r, xi_r_dot, accel = self._reference.Eval(context)
+        kin, _ = self._kinematics.Eval(context)
+        return accel + self._kd * (xi_r_dot - kin.velocity) + self._kp * (xi_r - kin.position)
+
+
+def add_continuous(builder, scenario, env):
+    """The HOCBF filter on the reference, tracked by :class:`CbfController`."""
+    parameters = design(scenario)
+    cfg = scenario.cbf
+    controller = CbfController(
+        env.arm.task_model(env.initial_positions),
+        *admittance_arguments(scenario),
+        parameters.bound,
+        parameters=HocbfParameters(cfg.alpha1, cfg.alpha2, cfg.margin),
+        method=SOLVERS[cfg.solver],
+        kp=cfg.kp,
+        kd=cfg.kd,
+    )
+    return connect_continuous(builder, env, "cbf_controller", controller, parameters, ())
