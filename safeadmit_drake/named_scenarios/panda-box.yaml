@@ -13,7 +13,7 @@ arm: !UrdfArm
   gravity: [0.0, 0.0, -9.81]
   fixed_joints: [panda_finger_joint1, panda_finger_joint2]
   initial_guess: [0.0, -0.198, 0.0, -2.108, 0.0, 1.928, 0.785]
-controllers: [proposed, invariance, ablf, ppc]
+controllers: [proposed, invariance, ablf, ppc, cbf]
 desired_position: [0.0, 0.0, 0.0]
 bound: {offset: [0.12, 0.10, 0.10], amplitude: [0.02, 0.0, 0.0], frequency: [0.5, 0.0, 0.0], phase: [0.0, 0.0, 0.0]}
 admittance: {mass: [1.0, 1.0, 1.0], damping: [15.0, 15.0, 15.0], stiffness: [10.0, 10.0, 10.0]}
