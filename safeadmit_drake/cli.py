@@ -130,9 +130,9 @@ def _start_meshcat(scenario, args):
     """A Meshcat server for ``--meshcat`` or ``--record``, or None."""
     if not (args.meshcat or args.record):
         return None
-    from safeadmit_drake.visualization import require_planar, start_meshcat
+    from safeadmit_drake.visualization import require_drawable, start_meshcat
 
-    require_planar(scenario)
+    require_drawable(scenario)
     meshcat = start_meshcat()
     if args.meshcat:
         print(f"Meshcat: {meshcat.web_url()}", flush=True)

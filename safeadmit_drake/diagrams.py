@@ -32,7 +32,7 @@ from safeadmit_drake.scenario_domains import check_scenario
 from safeadmit_drake.single_link_diagram import build_single_link_diagram
 from safeadmit_drake.systems.end_effector_force import EndEffectorForce
 from safeadmit_drake.validation import validate_common
-from safeadmit_drake.visualization import add_meshcat_visualization
+from safeadmit_drake.visualization import add_meshcat_visualization, exclude_self_collisions
 
 
 def build_diagram(scenario, controller="proposed", meshcat=None):
@@ -71,6 +71,8 @@ def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat
         plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
     arm.add_to(plant)
     plant.Finalize()
+    if meshcat is not None:
+        exclude_self_collisions(plant, scene_graph)  # an arm does not collide with itself here
     q0 = arm.initial_positions(scenario.desired_position)
     plant.SetDefaultPositions(q0)
 

@@ -1,27 +1,50 @@
-"""Meshcat view of the two-link arm and its safe box, live or recorded to HTML.
+"""Meshcat view of an arm and its safe box, live or recorded to HTML.
 
 The view holds Drake's ``MeshcatVisualizer`` of the arm's illustration
-geometry and a :class:`SafeBoxDrawer` that draws, in the arm's plane:
+geometry (its collision geometry when it has none) and a
+:class:`SafeBoxDrawer` that draws the box of the task space ``ξ`` (one to
+three world axes; the world origin is the task origin, the box's centre):
 
-* ``/safe_box/bound``: the box ``|ξ_i| < k_ci(t)``, redrawn at every publish
-  (its ``scale`` property is set to ``k_c(t)``, and recorded into the
-  animation, so the static HTML replays the time-varying bound);
+* ``/safe_box``: a frame at the centre of the box. Along a task axis it is
+  at the origin; along a world axis that is not a task axis the box has no
+  extent, and the frame sits at the task point's coordinate at the initial
+  posture (for the planar view, lifted by :data:`PLANE_HEIGHT` so that the
+  outlines show over the links). So a two-axis box is a square in the
+  plane of its axes through the initial task point, and a one-axis box a
+  segment through it. Below, positions are relative to this frame.
+* ``/safe_box/bound``: the wireframe of the box ``|ξ_i| < k_ci(t)`` (12
+  edges for three axes, 4 for two, 1 for one), a unit box whose ``scale``
+  property is set to ``k_c(t)`` along the task axes at every publish and
+  recorded into the animation, so the static HTML replays the bound;
 * ``/safe_box/reference_limit``: the shrunken box ``k_c(t) - D̄`` that holds
-  the reference, likewise redrawn (only for controllers with an envelope);
-* ``/safe_box/smallest`` and ``/safe_box/largest``: fixed outlines of the
+  the reference, likewise (only for controllers with an envelope);
+* ``/safe_box/smallest`` and ``/safe_box/largest``: fixed wireframes of the
   smallest and largest box over all time (only when the bound varies);
 * ``/safe_box/desired`` and ``/safe_box/reference``: markers at ``ξ_d`` and
-  at the reference ``ξ_r(t)`` (the latter when the controller has one).
+  at the reference ``ξ_r(t)`` (the latter when the controller has one);
+* ``/safe_box/stiff/<axis>`` (for a controller with a ``mode`` output, one
+  per task axis named ``x``, ``y`` or ``z``): the two walls of the bound
+  across that axis as translucent slabs, scaled with the bound, whose
+  ``visible`` property is the axis's mode being stiff (2). Visibility, unlike
+  a colour change, is kept in the exported animation, so the static HTML
+  shows when each axis is stiff.
+
+A planar arm (task axes x and y, every joint turning about z or sliding in
+the plane) is seen from above in Meshcat's 2-D render mode; any other arm
+with a perspective camera looking at the box.
 
 A run with a view records itself and publishes the animation to Meshcat;
 :func:`save_static_html` saves that as one self-contained HTML file.
 """
 
 import dataclasses
+import itertools
 import pathlib
 
 import numpy as np
 from pydrake.geometry import (
+    Box,
+    CollisionFilterDeclaration,
     Meshcat,
     MeshcatParams,
     MeshcatVisualizer,
@@ -31,8 +54,12 @@ from pydrake.geometry import (
     Sphere,
 )
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import BodyIndex, ModelInstanceIndex, PrismaticJoint, RevoluteJoint
 from pydrake.systems.framework import LeafSystem
 
+from safeadmit_drake.arms.config import TASK_AXES
+from safeadmit_drake.arms.urdf_arm import TASK_FRAME
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.box_bound import BoxBound
 
@@ -40,13 +67,29 @@ PUBLISH_PERIOD = 0.04
 """Seconds between drawn frames (25 frames per second of simulated time)."""
 
 PLANE_HEIGHT = 0.02
-"""Height (m) of the drawn outlines above the arm's plane, so they show over the links."""
+"""Lift (m) of the planar view's outlines above the arm's plane, so they show over the links."""
+
+PLANAR_VIEW_HALF_WIDTH = 0.7
+"""Half-width (m) of the planar view's square window around the task origin."""
+
+STIFF_MODE = 2
+"""The value of a ``mode`` entry whose axis is stiff."""
+
+WALL_THICKNESS = 0.02
+"""Thickness of a stiff wall across its axis, as a fraction of the bound (the slab scales with it)."""
+
+WALL_DEPTH = 0.01
+"""Extent (m) of a stiff wall along a world axis that is not a task axis."""
 
 BOUND_COLOR = Rgba(0.85, 0.1, 0.1, 1.0)
 REFERENCE_LIMIT_COLOR = Rgba(0.95, 0.6, 0.1, 1.0)
 EXTREME_COLOR = Rgba(0.5, 0.5, 0.5, 0.6)
 DESIRED_COLOR = Rgba(0.1, 0.6, 0.1, 1.0)
 REFERENCE_COLOR = Rgba(0.1, 0.3, 0.9, 1.0)
+STIFF_COLOR = Rgba(0.6, 0.1, 0.8, 0.45)
+
+ROOT = "/safe_box"
+"""Meshcat path of the drawer's frame; every object it draws is below it."""
 
 
 def start_meshcat():
@@ -54,94 +97,186 @@ def start_meshcat():
     return Meshcat(MeshcatParams(host="localhost"))
 
 
-def require_planar(scenario):
-    """Raise unless the scenario has the two task axes the view draws.
+def require_drawable(scenario):
+    """Raise unless the view can draw the scenario's arm.
+
+    The view draws the box along world axes, on the geometry of an arm in
+    a SceneGraph: an arm whose configuration has ``task_axes`` (a
+    ``UrdfArm``). An arm without them (the single-link testbed, whose one
+    task coordinate is a joint angle and whose diagram has no SceneGraph)
+    cannot be drawn.
 
     Raises
     ------
     ScenarioError
-        Naming ``desired_position`` when the task is not planar.
+        Naming ``arm``.
     """
-    m = len(scenario.desired_position)
-    if m != 2:
+    if not getattr(scenario.arm, "task_axes", None):
         raise ScenarioError(
-            "desired_position", f"the Meshcat view draws the planar two-link arm (2 task axes), got {m}"
+            "arm",
+            f"the Meshcat view draws an arm whose task axes are world axes; "
+            f"a {type(scenario.arm).__name__} has none",
         )
 
 
-def _unit_square(height):
-    """Start and end points (3, 4) of the outline of ``[-1, 1]²`` at ``z = height``."""
-    corners = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
-    start = np.column_stack([corners, np.full(4, height)]).T
-    end = np.roll(start, -1, axis=1)
-    return start, end
+def exclude_self_collisions(plant, scene_graph):
+    """Filter out collisions among the bodies of each model instance of ``plant``.
+
+    An arm's collision geometries may overlap at rest (a Panda's link1 and
+    link3 do), and a plant registered with a SceneGraph would push them
+    apart with contact forces. With this filter the SceneGraph changes no
+    dynamics. Call it after ``plant.Finalize()``, before the diagram is built.
+    """
+    manager = scene_graph.collision_filter_manager()
+    for index in range(plant.num_model_instances()):
+        bodies = [plant.get_body(i) for i in plant.GetBodyIndices(ModelInstanceIndex(index))]
+        geometries = plant.CollectRegisteredGeometries(bodies)
+        manager.Apply(CollisionFilterDeclaration().ExcludeWithin(geometries))
+
+
+def _embed(values, axes):
+    """The 3-vector with ``values`` on the world ``axes`` and 0 elsewhere."""
+    point = np.zeros(3)
+    point[list(axes)] = values
+    return point
+
+
+def _scale(half_widths, axes):
+    """The ``scale`` property of a unit box with ``half_widths`` on ``axes`` (1 elsewhere)."""
+    scale = np.ones(3)
+    scale[list(axes)] = half_widths
+    return scale
+
+
+def _unit_box_edges(axes):
+    """The edges of ``[-1, 1]`` along each of ``axes`` (0 along the others).
+
+    Returns
+    -------
+    start, end : ndarray, shape (3, n)
+        The ``n = m 2^(m-1)`` edges of the ``m``-dimensional box.
+    along : ndarray, shape (n,)
+        The index in ``axes`` of the axis each edge runs along.
+    """
+    m = len(axes)
+    starts, ends, along = [], [], []
+    for corner in itertools.product((-1.0, 1.0), repeat=m):
+        for j in range(m):
+            if corner[j] < 0:
+                other = list(corner)
+                other[j] = 1.0
+                starts.append(_embed(corner, axes))
+                ends.append(_embed(other, axes))
+                along.append(j)
+    return np.array(starts).T, np.array(ends).T, np.array(along)
 
 
 class SafeBoxDrawer(LeafSystem):
-    """Draws the safe box and the reference point in Meshcat at a fixed period.
+    """Draws the safe box, the reference point and the stiff axes in Meshcat at a fixed period.
 
     Input ports: ``reference_state`` (2m, ``E_r = [ξ_r - ξ_d; ξ̇_r]``), only
-    when ``with_reference``.
+    when ``with_reference``; ``mode`` (m, 1 compliant or 2 stiff per axis),
+    only when ``with_mode``.
 
     Parameters
     ----------
     meshcat : Meshcat
     bound : BoxBound
-        The box ``k_c(t)`` with two axes.
-    desired_position : array_like, shape (2,)
+        The box ``k_c(t)`` with ``m`` axes (1 to 3).
+    desired_position : array_like, shape (m,)
         ``ξ_d``.
     envelope : float
         ``D̄``; the reference limit ``k_c - D̄`` is drawn when positive.
     with_reference : bool
         Declare the ``reference_state`` input and draw ``ξ_r``.
     publish_period : float
+    axes : sequence of int, optional
+        The world axis (0 x, 1 y, 2 z) of each task axis; default the first ``m``.
+    origin : array_like, shape (3,), optional
+        The world position of ``/safe_box``, the box's centre; default the world origin.
+    with_mode : bool, optional
+        Declare the ``mode`` input and draw the walls of the stiff axes.
     """
 
-    def __init__(self, meshcat, bound, desired_position, envelope, with_reference, publish_period):
+    def __init__(
+        self, meshcat, bound, desired_position, envelope, with_reference, publish_period,
+        axes=None, origin=(0.0, 0.0, 0.0), with_mode=False,
+    ):
         super().__init__()
         self._meshcat = meshcat
         self._bound = bound
         self._desired = np.asarray(desired_position, dtype=float)
+        m = self._desired.size
+        self._axes = tuple(range(m)) if axes is None else tuple(int(a) for a in axes)
+        if len(self._axes) != m or not 1 <= m <= 3:
+            raise ValueError(f"expected 1 to 3 task axes, one per entry of ξ_d ({m}), got {self._axes}")
+        self._origin = np.asarray(origin, dtype=float)
         self._envelope = float(envelope)
         self._reference = None
+        self._mode = None
         if with_reference:
-            self._reference = self.DeclareVectorInputPort("reference_state", 2 * self._desired.size)
+            self._reference = self.DeclareVectorInputPort("reference_state", 2 * m)
+        if with_mode:
+            self._mode = self.DeclareVectorInputPort("mode", m)
         self.DeclarePeriodicPublishEvent(publish_period, 0.0, self._draw)
         self.DeclareForcedPublishEvent(self._draw)
         self._set_objects()
 
+    @property
+    def stiff_paths(self):
+        """The Meshcat path of each task axis's stiff walls (empty without a ``mode`` input)."""
+        if self._mode is None:
+            return ()
+        return tuple(f"{ROOT}/stiff/{TASK_AXES[axis]}" for axis in self._axes)
+
     def _set_objects(self):
         mc = self._meshcat
-        start, end = _unit_square(PLANE_HEIGHT)
-        mc.SetLineSegments("/safe_box/bound", start, end, 3.0, BOUND_COLOR)
+        axes = self._axes
+        mc.Delete(ROOT)  # what an earlier drawer left (Meshcat's Delete() clears /drake only)
+        mc.SetTransform(ROOT, RigidTransform(self._origin))
+        start, end, _ = _unit_box_edges(axes)
+        mc.SetLineSegments(f"{ROOT}/bound", start, end, 3.0, BOUND_COLOR)
         if self._envelope > 0:
-            mc.SetLineSegments("/safe_box/reference_limit", start, end, 2.0, REFERENCE_LIMIT_COLOR)
+            mc.SetLineSegments(f"{ROOT}/reference_limit", start, end, 2.0, REFERENCE_LIMIT_COLOR)
         smallest = self._bound.minimum()
         largest = self._bound.offset + np.abs(self._bound.amplitude)
         if not np.allclose(smallest, largest):
             for name, half in (("smallest", smallest), ("largest", largest)):
-                s, e = _unit_square(PLANE_HEIGHT)
-                scale = np.array([half[0], half[1], 1.0])[:, None]
-                mc.SetLineSegments(f"/safe_box/{name}", s * scale, e * scale, 1.0, EXTREME_COLOR)
-        mc.SetObject("/safe_box/desired", Sphere(0.008), DESIRED_COLOR)
-        mc.SetTransform("/safe_box/desired", RigidTransform([*self._desired, PLANE_HEIGHT]))
+                scale = _scale(half, axes)[:, None]
+                mc.SetLineSegments(f"{ROOT}/{name}", start * scale, end * scale, 1.0, EXTREME_COLOR)
+        mc.SetObject(f"{ROOT}/desired", Sphere(0.008), DESIRED_COLOR)
+        mc.SetTransform(f"{ROOT}/desired", RigidTransform(_embed(self._desired, axes)))
         if self._reference is not None:
-            mc.SetObject("/safe_box/reference", Sphere(0.01), REFERENCE_COLOR)
+            mc.SetObject(f"{ROOT}/reference", Sphere(0.01), REFERENCE_COLOR)
+        for j, path in enumerate(self.stiff_paths):
+            # In the unit box's coordinates, scaled with the bound: slabs at ±1 across axis j.
+            size = np.full(3, WALL_DEPTH)
+            size[list(axes)] = 2.0
+            size[axes[j]] = WALL_THICKNESS
+            for name, side in (("low", -1.0), ("high", 1.0)):
+                mc.SetObject(f"{path}/{name}", Box(*size), STIFF_COLOR)
+                mc.SetTransform(f"{path}/{name}", RigidTransform(side * np.eye(3)[axes[j]]))
+            mc.SetProperty(path, "visible", False)
 
     def _draw(self, context):
         t = context.get_time()
         k, _, _ = self._bound.evaluate(t)
         mc = self._meshcat
-        mc.SetProperty("/safe_box/bound", "scale", [k[0], k[1], 1.0], time_in_recording=t)
+        axes = self._axes
+        scale = list(_scale(k, axes))
+        mc.SetProperty(f"{ROOT}/bound", "scale", scale, time_in_recording=t)
         if self._envelope > 0:
-            inner = k - self._envelope
-            mc.SetProperty(
-                "/safe_box/reference_limit", "scale", [inner[0], inner[1], 1.0], time_in_recording=t
-            )
+            inner = list(_scale(k - self._envelope, axes))
+            mc.SetProperty(f"{ROOT}/reference_limit", "scale", inner, time_in_recording=t)
         if self._reference is not None:
             m = self._desired.size
             xi_r = self._reference.Eval(context)[:m] + self._desired
-            mc.SetTransform("/safe_box/reference", RigidTransform([*xi_r, PLANE_HEIGHT]), time_in_recording=t)
+            mc.SetTransform(f"{ROOT}/reference", RigidTransform(_embed(xi_r, axes)), time_in_recording=t)
+        if self._mode is not None:
+            mode = self._mode.Eval(context)
+            for j, path in enumerate(self.stiff_paths):
+                mc.SetProperty(path, "scale", scale, time_in_recording=t)
+                mc.SetProperty(path, "visible", bool(mode[j] > STIFF_MODE - 0.5), time_in_recording=t)
 
 
 @dataclasses.dataclass
@@ -177,45 +312,117 @@ def save_static_html(meshcat, path):
     return path
 
 
-def add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts=None):
+def _registered_plant(builder):
+    """The one MultibodyPlant in ``builder`` registered with a SceneGraph."""
+    plants = [
+        system for system in builder.GetSystems()
+        if isinstance(system, MultibodyPlant) and system.geometry_source_is_registered()
+    ]
+    if len(plants) != 1:
+        raise ValueError(f"expected one MultibodyPlant with a SceneGraph in the builder, found {len(plants)}")
+    return plants[0]
+
+
+def _is_planar(plant, context, axes):
+    """Whether the task is x-y and every joint turns about world z or slides in the x-y plane."""
+    if tuple(axes) != (0, 1):
+        return False
+    z = np.array([0.0, 0.0, 1.0])
+    for index in plant.GetJointIndices():
+        joint = plant.get_joint(index)
+        if joint.num_velocities() == 0:
+            continue
+        R_WF = joint.frame_on_parent().CalcRotationMatrixInWorld(context)
+        if isinstance(joint, RevoluteJoint):
+            axis = R_WF.multiply(joint.revolute_axis())
+            if np.linalg.norm(np.cross(axis, z)) > 1e-9:
+                return False
+        elif isinstance(joint, PrismaticJoint):
+            if abs(R_WF.multiply(joint.translation_axis()) @ z) > 1e-9:
+                return False
+        else:
+            return False
+    return True
+
+
+def _set_camera(meshcat, plant, context, origin, planar):
+    """The planar view from above, or a perspective camera looking at the box from the front right."""
+    if planar:
+        w = PLANAR_VIEW_HALF_WIDTH
+        meshcat.Set2dRenderMode(
+            X_WC=RigidTransform(RotationMatrix.MakeXRotation(-np.pi / 2), [0.0, 0.0, 1.0]),
+            xmin=-w, xmax=w, ymin=-w, ymax=w,
+        )
+        return
+    meshcat.ResetRenderMode()
+    bodies = (plant.get_body(BodyIndex(i)) for i in range(plant.num_bodies()))
+    extent = max(
+        (np.linalg.norm(plant.EvalBodyPoseInWorld(context, body).translation() - origin) for body in bodies),
+        default=0.0,
+    )
+    direction = np.array([1.0, -1.2, 0.7])
+    distance = max(1.0, 2.2 * extent)
+    meshcat.SetCameraPose(origin + distance * direction / np.linalg.norm(direction), origin)
+
+
+def add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts=None, plant=None):
     """Add the arm's Meshcat visualizer and the safe-box drawer to ``builder``.
 
     Parameters
     ----------
     builder : DiagramBuilder
-        Holding the plant registered with ``scene_graph``.
+        Holding the plant registered with ``scene_graph``, finalized, its
+        default positions the initial posture (where the box is placed).
     scene_graph : SceneGraph
     scenario : Scenario
-        Its ``bound`` and ``desired_position`` are drawn.
+        Its ``arm.task_axes``, ``bound`` and ``desired_position`` are drawn.
     meshcat : Meshcat
     parts : ControllerParts, optional
         The controller's parts: its ``reference_state`` port is drawn as a
-        marker and its design's ``envelope`` as the reference limit.
+        marker, its ``mode`` port as the stiff walls, and its design's
+        ``envelope`` as the reference limit.
+    plant : MultibodyPlant, optional
+        The arm's plant; by default the one in ``builder`` with a SceneGraph.
 
     Returns
     -------
     MeshcatView
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``arm`` when the arm cannot be drawn (:func:`require_drawable`).
     """
-    require_planar(scenario)
+    require_drawable(scenario)
+    if plant is None:
+        plant = _registered_plant(builder)
+    axes = tuple(TASK_AXES.index(axis) for axis in scenario.arm.task_axes)
+    context = plant.CreateDefaultContext()
+    point = plant.GetFrameByName(TASK_FRAME).CalcPoseInWorld(context).translation()
+    planar = _is_planar(plant, context, axes)
+    origin = point.copy()
+    origin[list(axes)] = 0.0  # the box is centred at the task origin along its axes
+    if planar:
+        origin[2] += PLANE_HEIGHT
+
     meshcat.Delete()
-    meshcat.Set2dRenderMode(
-        X_WC=RigidTransform(RotationMatrix.MakeXRotation(-np.pi / 2), [0.0, 0.0, 1.0]),
-        xmin=-0.7,
-        xmax=0.7,
-        ymin=-0.7,
-        ymax=0.7,
-    )
+    _set_camera(meshcat, plant, context, origin, planar)
+    inspector = scene_graph.model_inspector()
+    role = Role.kIllustration
+    if inspector.NumGeometriesWithRole(Role.kIllustration) == 0:
+        role = Role.kProximity  # an arm with collision geometry only is drawn by it
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder,
         scene_graph,
         meshcat,
-        MeshcatVisualizerParams(role=Role.kIllustration, publish_period=PUBLISH_PERIOD),
+        MeshcatVisualizerParams(role=role, publish_period=PUBLISH_PERIOD),
     )
     b = scenario.bound
     bound = BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase)
     logged = parts.logged if parts is not None else {}
     design = parts.systems.get("design") if parts is not None else None
     reference = logged.get("reference_state")
+    mode = logged.get("mode")
     drawer = builder.AddNamedSystem(
         "safe_box_drawer",
         SafeBoxDrawer(
@@ -225,8 +432,13 @@ def add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts=Non
             getattr(design, "envelope", 0.0),
             with_reference=reference is not None,
             publish_period=PUBLISH_PERIOD,
+            axes=axes,
+            origin=origin,
+            with_mode=mode is not None,
         ),
     )
     if reference is not None:
         builder.Connect(reference, drawer.GetInputPort("reference_state"))
+    if mode is not None:
+        builder.Connect(mode, drawer.GetInputPort("mode"))
     return MeshcatView(meshcat, visualizer, drawer)
