@@ -92,14 +92,13 @@ def _parser():
 
 def _run(args):
     """Run every controller of the scenario; 0 when all completed, else the failures' status."""
-    from safeadmit_drake.diagrams import build_diagram
+    from safeadmit_drake.diagrams import validate_scenario
     from safeadmit_drake.reporting import RunWriter, format_table
     from safeadmit_drake.results_folder import FolderLock
     from safeadmit_drake.simulate import simulate
 
     scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
-    for controller in scenario.controllers:
-        build_diagram(scenario, controller)  # validates every controller before any run
+    validate_scenario(scenario)  # every controller, before any run; each run builds its diagram once
     out = pathlib.Path(args.out or f"results/{scenario.name}")
     with FolderLock(out):
         writer = RunWriter(out, scenario, overwrite=args.overwrite)
@@ -204,14 +203,10 @@ def _sweep(args):
 
 def _check_controllers(scenario, controllers):
     """Exit before the sweep if a controller name is unknown (other design errors are per point)."""
-    from safeadmit_drake.diagrams import build_diagram
+    from safeadmit_drake.controllers import controller_module
 
     for controller in controllers:
-        try:
-            build_diagram(scenario, controller)
-        except ScenarioError as error:
-            if error.field == "controllers":
-                raise
+        controller_module(controller)
 
 
 def main(argv=None):

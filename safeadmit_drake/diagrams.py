@@ -35,6 +35,27 @@ from safeadmit_drake.validation import validate_common
 from safeadmit_drake.visualization import add_meshcat_visualization, exclude_self_collisions
 
 
+def validate_scenario(scenario):
+    """Check ``scenario`` for every one of its controllers, building no system.
+
+    The field domains, the arm (its model, frames and initial pose), the
+    checks every design shares, then each controller's design.
+
+    Raises
+    ------
+    ScenarioError
+        Naming the field at fault.
+    """
+    check_scenario(scenario)
+    arm = make_arm(scenario)
+    validate_common(scenario)
+    for name in scenario.controllers:
+        module = controller_module(name)
+        if arm.sampled and not hasattr(module, "add_sampled"):
+            raise ScenarioError("controllers", f"{name!r} has no sampled version for the single link")
+        module.design(scenario)
+
+
 def build_diagram(scenario, controller="proposed", meshcat=None):
     """Build the closed loop of ``scenario`` with the named controller.
 

@@ -43,19 +43,28 @@ class SampledEnvironment:
 
 @dataclasses.dataclass
 class ControllerParts:
-    """What a controller builder returns: its systems and the ports to log.
+    """What a controller builder returns: its main system, its design and the ports to log.
 
-    ``logged`` must contain ``task_state`` (E = [ξ - ξ_d; ξ̇]) and
-    ``actuation``; ``reference_state`` is logged when present.
+    ``controller`` drives the arm; ``reference``, when there is one, is the
+    system whose ``switch_events(context)`` are the run's mode switches.
+    ``logged`` maps signal names to output ports and must contain
+    ``task_state`` (E = [ξ - ξ_d; ξ̇]) and ``actuation``; ``reference_state``
+    is logged when present.
     """
 
-    systems: dict
+    controller: object
+    design: object
     logged: dict
+    reference: object = None
 
 
 @dataclasses.dataclass
 class DiagramHandles:
-    """The built diagram's parts, for simulation and inspection."""
+    """The built diagram's parts, for simulation and inspection.
+
+    ``observer`` is the single-link testbed's force observer;
+    ``testbed_figures(log_time, log_signals) -> dict`` its figures of a run.
+    """
 
     plant: object
     controller: ControllerParts
@@ -63,6 +72,8 @@ class DiagramHandles:
     initial_positions: np.ndarray
     arm: object
     view: object = None
+    observer: object = None
+    testbed_figures: object = None
 
 
 def add_interaction_force(builder, force):

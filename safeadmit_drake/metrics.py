@@ -198,5 +198,5 @@ def _figures(result, scenario):
     if "clip_count" in signals:
         # ABLF and PPC: simulator steps at which the barrier or funnel argument was clipped.
         summary["clip_count"] = signals["clip_count"][-1].astype(int).tolist()
-    summary.update(result.extra)
+    summary.update(result.figures)
     return summary

@@ -52,7 +52,9 @@ class SimulationResult:
     (``task_state``, ``actuation``, …) plus ``interaction_force`` and
     ``disturbance``. ``sim_time_s`` is the time reached: the horizon, or
     ``failure.time``. ``task_unit`` is the unit of the task axes (m, or
-    rad for an angle).
+    rad for an angle). ``figures`` are the arm's and the testbed's own
+    figures of the run (orientation drift, limit margins, force estimation),
+    merged into its summary.
     """
 
     controller: str
@@ -65,7 +67,7 @@ class SimulationResult:
     sim_time_s: float
     num_steps: int
     design: object = None
-    extra: dict = dataclasses.field(default_factory=dict)
+    figures: dict = dataclasses.field(default_factory=dict)
     failure: RunFailure = None
     task_unit: str = "m"
 
@@ -128,13 +130,13 @@ def simulate(scenario, controller="proposed", meshcat=None):
     log_time, signals = resample(step_time, step_signals, scenario.log_period, reached)
 
     events = []
-    reference = handles.controller.systems.get("reference")
-    if reference is not None and hasattr(reference, "switch_events"):
+    reference = handles.controller.reference
+    if reference is not None:
         events = reference.switch_events(reference.GetMyContextFromRoot(context))
-    extra = handles.controller.systems.get("extra")
+    testbed = handles.testbed_figures
     figures = {}
     if failure is None:
-        figures = {**handles.arm.figures(step_signals), **(extra(log_time, signals) if extra else {})}
+        figures = {**handles.arm.figures(step_signals), **(testbed(log_time, signals) if testbed else {})}
     return SimulationResult(
         controller=controller,
         time=log_time,
@@ -145,8 +147,8 @@ def simulate(scenario, controller="proposed", meshcat=None):
         wall_time_s=wall,
         sim_time_s=reached,
         num_steps=simulator.get_num_steps_taken(),
-        design=handles.controller.systems.get("design"),
-        extra=figures,
+        design=handles.controller.design,
+        figures=figures,
         failure=failure,
         task_unit=handles.arm.unit,
     )

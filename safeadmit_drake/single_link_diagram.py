@@ -80,9 +80,9 @@ def build_single_link_diagram(scenario, controller, arm, add_controller):
     -------
     diagram : Diagram
     handles : DiagramHandles
-        ``handles.controller.systems`` also holds the ``observer`` and an
-        ``extra(log_time, log_signals) -> dict`` giving :func:`hardware_summary` of the
-        series resampled every ``log_period``.
+        ``handles.observer`` is the residual observer, and
+        ``handles.testbed_figures(log_time, log_signals) -> dict`` gives
+        :func:`hardware_summary` of the series resampled every ``log_period``.
     """
     hw = validate_hardware(scenario)
     period = 1.0 / hw.control_rate
@@ -157,11 +157,12 @@ def build_single_link_diagram(scenario, controller, arm, add_controller):
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}")
 
-    def extra(log_time, log_signals):
-        core = parts.systems.get("controller")
+    def testbed_figures(log_time, log_signals):
+        core = parts.controller
         steps = core.step_times() if hasattr(core, "step_times") else []
         force, estimate = log_signals["interaction_force"], log_signals["force_estimate"]
         return hardware_summary(log_time, force, estimate, steps, period)
 
-    parts.systems.update(observer=observer, encoder=encoder, tachometer=tachometer, extra=extra)
-    return diagram, DiagramHandles(plant, parts, loggers, q0, arm)
+    return diagram, DiagramHandles(
+        plant, parts, loggers, q0, arm, observer=observer, testbed_figures=testbed_figures
+    )

@@ -39,13 +39,13 @@ def test_scenario_is_the_papers_experiment():
     assert scenario.hardware.tachometer_noise == 0.05
     _, handles = build_diagram(scenario)
     # D̄ = 0.05 × max(1/5, β(5, 8), 1/20, β(20, 25)) = 0.05/5 (eq.errorset).
-    assert handles.controller.systems["design"].envelope == pytest.approx(0.01)
+    assert handles.controller.design.envelope == pytest.approx(0.01)
 
 
 def test_build_diagram_dispatches_on_the_arm():
     _, handles = build_diagram(load_scenario("hardware-single-link"))
     assert handles.plant.num_positions() == 1
-    assert "observer" in handles.controller.systems
+    assert handles.observer is not None and handles.testbed_figures is not None
     assert {"task_state", "actuation"} <= set(handles.controller.logged)
     assert {"task_state", "actuation", "reference_state", "mode", "interaction_force"} <= set(handles.loggers)
     assert {"force_estimate", "disturbance", "measured_angle", "measured_velocity"} <= set(handles.loggers)
@@ -82,7 +82,7 @@ def test_force_estimate_tracks_the_push_within_the_noise(proposed_run):
 
 
 def test_extra_figures_reach_the_result(proposed_run):
-    extra = proposed_run.extra
+    extra = proposed_run.figures
     assert extra["controller_updates"] == 3000
     assert 0 < extra["controller_step_time_p99_s"] < 0.1
     assert 0.02 < extra["force_estimate_rms_error"] < 0.08
@@ -102,10 +102,10 @@ def test_force_feedback_selects_the_controllers_force(feedback):
     diagram, handles = build_diagram(scenario)
     context = diagram.CreateDefaultContext()
     context.SetTime(15.0)
-    systems = handles.controller.systems
-    fed = systems["controller"].GetInputPort("force_estimate")
-    fed = fed.Eval(systems["controller"].GetMyContextFromRoot(context))[0]
-    observer = systems["observer"]
+    parts = handles.controller
+    fed = parts.controller.GetInputPort("force_estimate")
+    fed = fed.Eval(parts.controller.GetMyContextFromRoot(context))[0]
+    observer = handles.observer
     estimate = observer.GetOutputPort("force_estimate").Eval(observer.GetMyContextFromRoot(context))[0]
     true_force = 1.5  # paper-smooth push 2 × 0.75 N at t = 15 s
     assert fed == pytest.approx(true_force if feedback == "true" else estimate)
@@ -149,4 +149,4 @@ def test_baselines_run_on_the_link(controller):
     # The paper's hardware tolerance: within 0.05 rad of the bound.
     assert np.max(np.abs(result.signals["task_state"][:, 0])) < BOUND + 0.05
     assert result.switch_events == []
-    assert result.extra["controller_updates"] == 3000
+    assert result.figures["controller_updates"] == 3000

@@ -37,7 +37,8 @@ def connect_continuous(builder, env, name, controller, design, extra_logs):
     builder.Connect(env.interaction_force, controller.GetInputPort("interaction_force"))
     builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
     return ControllerParts(
-        systems={"controller": controller, "design": design},
+        controller=controller,
+        design=design,
         logged={port: controller.GetOutputPort(port) for port in CONTINUOUS_LOGS + extra_logs},
     )
 
@@ -64,7 +65,8 @@ def add_sampled_baseline(builder, scenario, env, name, design, law, clip_bound=N
     builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
     logged = ("task_command", "reference_state", "admittance_state")
     return ControllerParts(
-        systems={"controller": controller, "design": design},
+        controller=controller,
+        design=design,
         logged={
             "voltage_command": controller.GetOutputPort("voltage"),
             **{port: controller.GetOutputPort(port) for port in logged},

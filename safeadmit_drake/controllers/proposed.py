@@ -204,7 +204,9 @@ def add_continuous(builder, scenario, env):
     # Logged: what the metrics and figures use. The diagnostic ports `task_command` and
     # `invariance_value` are left out: each would cost a Python evaluation per log sample.
     return ControllerParts(
-        systems={"reference": reference, "gain": gain, "controller": controller, "design": parameters},
+        controller=controller,
+        design=parameters,
+        reference=reference,
         logged={
             "task_state": controller.GetOutputPort("task_state"),
             "actuation": controller.GetOutputPort("actuation"),
@@ -239,7 +241,9 @@ def add_sampled(builder, scenario, env):
     builder.Connect(env.force, controller.GetInputPort("force_estimate"))
     builder.Connect(controller.GetOutputPort("voltage"), env.voltage)
     return ControllerParts(
-        systems={"reference": controller, "controller": controller, "design": parameters},
+        controller=controller,
+        design=parameters,
+        reference=controller,
         logged={
             "voltage_command": controller.GetOutputPort("voltage"),
             "reference_state": controller.GetOutputPort("reference_state"),
