@@ -3,6 +3,8 @@
 import ast
 import pathlib
 
+import pytest
+
 import safeadmit_drake
 
 PACKAGE = pathlib.Path(safeadmit_drake.__file__).parent
@@ -66,3 +68,12 @@ def test_only_the_arms_package_and_the_schema_name_the_kinds_of_arm():
         strings = {value for value in constants if isinstance(value, str)}
         assert not names & set(kinds), (name, names & set(kinds))
         assert not {s for s in strings if s in kinds}, name
+
+
+def test_every_package_folder_is_installed():
+    tomllib = pytest.importorskip("tomllib")
+    project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())
+    listed = set(project["tool"]["setuptools"]["packages"])
+    folders = {_module_name(path) for path in PACKAGE.rglob("__init__.py")}
+    folders.discard("safeadmit_drake.models")  # installed from models/ through package-dir
+    assert folders <= listed, sorted(folders - listed)
