@@ -54,7 +54,8 @@ class SimulationResult:
     ``failure.time``. ``task_unit`` is the unit of the task axes (m, or
     rad for an angle). ``figures`` are the arm's and the testbed's own
     figures of the run (orientation drift, limit margins, force estimation),
-    merged into its summary.
+    merged into its summary. ``num_derivative_evaluations`` counts the
+    integrator's evaluations of the diagram's time derivatives.
     """
 
     controller: str
@@ -70,6 +71,7 @@ class SimulationResult:
     figures: dict = dataclasses.field(default_factory=dict)
     failure: RunFailure = None
     task_unit: str = "m"
+    num_derivative_evaluations: int = 0
 
     @property
     def realtime_factor(self):
@@ -151,6 +153,7 @@ def simulate(scenario, controller="proposed", meshcat=None):
         figures=figures,
         failure=failure,
         task_unit=handles.arm.unit,
+        num_derivative_evaluations=simulator.get_integrator().get_num_derivative_evaluations(),
     )
 
 
