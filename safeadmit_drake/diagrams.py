@@ -46,14 +46,28 @@ def validate_scenario(scenario):
     ScenarioError
         Naming the field at fault.
     """
-    check_scenario(scenario)
+    arm = _checked_arm(scenario)
+    for name in scenario.controllers:
+        _controller_adder(name, arm)
+        controller_module(name).design(scenario)
+
+
+def _checked_arm(scenario):
+    """The scenario's arm, after the field domains and before the checks every design shares."""
+    check_scenario(scenario)  # field domains first, so the arm is made from finite values
     arm = make_arm(scenario)
     validate_common(scenario)
-    for name in scenario.controllers:
-        module = controller_module(name)
-        if arm.sampled and not hasattr(module, "add_sampled"):
-            raise ScenarioError("controllers", f"{name!r} has no sampled version for the single link")
-        module.design(scenario)
+    return arm
+
+
+def _controller_adder(name, arm):
+    """The ``add_sampled`` or ``add_continuous`` of controller ``name`` for ``arm``."""
+    module = controller_module(name)
+    if not arm.sampled:
+        return module.add_continuous
+    if not hasattr(module, "add_sampled"):
+        raise ScenarioError("controllers", f"{name!r} has no sampled version for the single link")
+    return module.add_sampled
 
 
 def build_diagram(scenario, controller="proposed", meshcat=None):
@@ -73,15 +87,12 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
     ScenarioError
         Naming the field at fault, before any system is built.
     """
-    module = controller_module(controller)
-    check_scenario(scenario)  # field domains first, so the arm is made from finite values
-    arm = make_arm(scenario)
-    validate_common(scenario)
+    controller_module(controller)  # an unknown name is the first error
+    arm = _checked_arm(scenario)
+    add_controller = _controller_adder(controller, arm)
     if arm.sampled:
-        if not hasattr(module, "add_sampled"):
-            raise ScenarioError("controllers", f"{controller!r} has no sampled version for the single link")
-        return build_single_link_diagram(scenario, controller, arm, module.add_sampled)
-    return _build_continuous_diagram(scenario, controller, arm, module.add_continuous, meshcat)
+        return build_single_link_diagram(scenario, controller, arm, add_controller)
+    return _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat)
 
 
 def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat):

@@ -117,7 +117,11 @@ def peak_constraint_value(t, position, velocity, bound, margin=0.0):
     ``ξ(t)`` between the samples is their Hermite interpolant
     (:func:`hermite_positions`).
     """
-    times, positions = hermite_positions(t, position, velocity)
+    return _peak(*hermite_positions(t, position, velocity), bound, margin)
+
+
+def _peak(times, positions, bound, margin=0.0):
+    """``max_{t,i} |ξ_i(t)| - (k_ci(t) - margin)`` over given points, and its time."""
     k, _, _ = bound.evaluate(times)
     h = np.max(np.abs(positions) - (k - margin), axis=1)
     j = int(np.argmax(h))
@@ -168,8 +172,8 @@ def _figures(result, scenario):
     E = signals["task_state"]
     xi, xi_dot = E[:, :m] + xi_d, E[:, m : 2 * m]
     tau = signals["actuation"]
-    value, when = peak_constraint_value(t, xi, xi_dot, bound)
-    _, dense = hermite_positions(t, xi, xi_dot)
+    times, dense = hermite_positions(t, xi, xi_dot)
+    value, when = _peak(times, dense, bound)
     summary = {
         "max_constraint_value": value,
         "max_constraint_time": when,

@@ -26,6 +26,7 @@ from safeadmit_drake.laws.redundancy import (
     posture_acceleration,
     prioritized_joint_acceleration,
     redundant_joint_acceleration,
+    rotation_angle,
     rotation_error,
 )
 
@@ -174,22 +175,9 @@ class TaskSpaceModel:
         rotation, initial_rotation : RotationMatrix or (3, 3) array_like
             ``R(t)`` and ``R(0)``.
         """
-        R = rotation.matrix() if isinstance(rotation, RotationMatrix) else np.asarray(rotation)
-        R0 = (
-            initial_rotation.matrix()
-            if isinstance(initial_rotation, RotationMatrix)
-            else np.asarray(initial_rotation)
-        )
-        relative = R @ R0.T
-        # atan2 of |axis-sine| and cosine: accurate at small and large angles alike.
-        skew = np.array(
-            [
-                relative[2, 1] - relative[1, 2],
-                relative[0, 2] - relative[2, 0],
-                relative[1, 0] - relative[0, 1],
-            ]
-        )
-        return float(np.arctan2(0.5 * np.linalg.norm(skew), 0.5 * (np.trace(relative) - 1.0)))
+        R = rotation.matrix() if isinstance(rotation, RotationMatrix) else rotation
+        R0 = initial_rotation.matrix() if isinstance(initial_rotation, RotationMatrix) else initial_rotation
+        return rotation_angle(R, R0)
 
     @staticmethod
     def computed_torque(state, u, f_ext, singular_tolerance=SINGULAR_TOLERANCE):

@@ -214,6 +214,26 @@ def redundant_joint_acceleration(jacobian, mass_matrix, task_rhs, posture=None, 
     return vdot0 + J_bar @ (r - J @ vdot0)
 
 
+def _axis_sine_and_angle(rotation, reference):
+    """``(sin θ · a, θ)`` of ``R R₀ᵀ``, ``θ`` by atan2 of sine and cosine: accurate at any angle."""
+    relative = np.asarray(rotation, dtype=float) @ np.asarray(reference, dtype=float).T
+    skew = 0.5 * np.array(
+        [relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0], relative[1, 0] - relative[0, 1]]
+    )
+    return skew, float(np.arctan2(np.linalg.norm(skew), 0.5 * (np.trace(relative) - 1.0)))
+
+
+def rotation_angle(rotation, reference):
+    """The angle ``θ`` in ``[0, π]`` of ``R R₀ᵀ``.
+
+    Parameters
+    ----------
+    rotation, reference : (3, 3) array_like
+        ``R`` and ``R₀``.
+    """
+    return _axis_sine_and_angle(rotation, reference)[1]
+
+
 def rotation_error(rotation, reference):
     """The rotation vector ``θ a`` of ``R R₀ᵀ`` (world frame), with ``θ`` in ``[0, π]``.
 
@@ -222,12 +242,8 @@ def rotation_error(rotation, reference):
     rotation, reference : (3, 3) array_like
         ``R`` and ``R₀``.
     """
-    relative = np.asarray(rotation, dtype=float) @ np.asarray(reference, dtype=float).T
-    skew = 0.5 * np.array(
-        [relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0], relative[1, 0] - relative[0, 1]]
-    )
+    skew, angle = _axis_sine_and_angle(rotation, reference)
     sine = np.linalg.norm(skew)
-    angle = np.arctan2(sine, 0.5 * (np.trace(relative) - 1.0))
     return skew if sine < 1e-12 else skew * (angle / sine)
 
 
