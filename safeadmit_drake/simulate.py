@@ -126,6 +126,7 @@ def simulate(scenario, controller="proposed", meshcat=None):
         log = logger.FindLog(context)
         step_time = log.sample_times().copy()
         step_signals[name] = log.data().T.copy()
+    step_signals = handles.arm.with_actual_task_state(step_signals, scenario.desired_position)
     if failure is None:
         failure = _non_finite_signal(step_time, step_signals)
     reached = context.get_time() if failure is None else failure.time

@@ -4,11 +4,19 @@
 outside this package asks which kind of arm a scenario names.
 """
 
-from safeadmit_drake.arms.config import ArmConfig, SingleLinkArm, UrdfArm
+from safeadmit_drake.arms.config import ArmConfig, ModelError, SingleLinkArm, UrdfArm
 from safeadmit_drake.arms.single_link_arm import SingleLinkArmModel
 from safeadmit_drake.arms.urdf_arm import UrdfArmModel
 
-__all__ = ["ArmConfig", "SingleLinkArm", "SingleLinkArmModel", "UrdfArm", "UrdfArmModel", "make_arm"]
+__all__ = [
+    "ArmConfig",
+    "ModelError",
+    "SingleLinkArm",
+    "SingleLinkArmModel",
+    "UrdfArm",
+    "UrdfArmModel",
+    "make_arm",
+]
 
 
 def make_arm(scenario):

@@ -13,6 +13,30 @@ TASK_AXES = ("x", "y", "z")
 
 
 @dataclasses.dataclass
+class ModelError:
+    """The controllers' model of the arm against the simulated arm: a scale factor per link.
+
+    A link is the child body of a joint that moves, in the order of the
+    plant's joints. Each list holds one factor per link, or is empty (every
+    factor 1). ``mass_scale`` scales the link's mass, ``inertia_scale`` its
+    rotational inertia about its centre of mass (beyond the mass), and
+    ``length_scale`` the link's geometry: the offsets of the frames on it
+    (the next joint, the end effector), its centre of mass, and its inertia
+    by the square. The simulated plant keeps the URDF's values; each
+    controller's private plant context holds the scaled ones.
+    """
+
+    mass_scale: list[float] = dataclasses.field(default_factory=list)
+    inertia_scale: list[float] = dataclasses.field(default_factory=list)
+    length_scale: list[float] = dataclasses.field(default_factory=list)
+
+    def is_exact(self):
+        """Whether every factor is 1 (the controllers' model is the simulated arm)."""
+        return all(value == 1.0 for name in ("mass_scale", "inertia_scale", "length_scale")
+                   for value in getattr(self, name))
+
+
+@dataclasses.dataclass
 class UrdfArm:
     """Any serial arm from a URDF, its end-effector point ξ driven in a task space of world axes.
 
@@ -28,6 +52,8 @@ class UrdfArm:
     ξ = ξ_d from ``initial_guess`` (empty: zeros). For more joints than
     task axes, the computed torque holds the initial posture in the null
     space of the task with gains ``posture_stiffness`` and ``posture_damping``.
+    ``model_error`` makes the controllers' model differ from the simulated arm
+    (:class:`ModelError`).
     """
 
     model: str = "package://safeadmit_drake/two_link_arm.urdf"
@@ -43,6 +69,7 @@ class UrdfArm:
     initial_guess: list[float] = dataclasses.field(default_factory=list)
     posture_stiffness: float = 25.0
     posture_damping: float = 10.0
+    model_error: ModelError = dataclasses.field(default_factory=ModelError)
 
 
 @dataclasses.dataclass

@@ -64,6 +64,15 @@ class SingleLinkArmModel:
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
         return instance
 
+    link_names = ()
+    """The links a :class:`~safeadmit_drake.arms.config.ModelError` scales: none (the
+    ``hardware`` section is the controller's model of the link)."""
+
+    @staticmethod
+    def with_actual_task_state(step_signals, desired_position):
+        """The signals as logged: the testbed's ``task_state`` is the simulated link's own."""
+        return step_signals
+
     @staticmethod
     def figures(step_signals):
         """None of its own: the testbed's figures are the controller's (``hardware_summary``)."""

@@ -19,7 +19,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import FixedOffsetFrame, FrameIndex
+from pydrake.multibody.tree import FixedOffsetFrame, FrameIndex, SpatialInertia
 from pydrake.solvers import Solve
 
 from safeadmit_drake.arms.config import TASK_AXES
@@ -83,6 +83,14 @@ class UrdfArmModel:
                 )
         self.position_limits = (plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits())
         self.effort_limits = plant.GetEffortUpperLimits()
+        self.link_names = [plant.get_body(index).name() for index in _link_bodies(plant)]
+        for name in ("mass_scale", "inertia_scale", "length_scale"):
+            values = getattr(config.model_error, name)
+            if values and len(values) != len(self.link_names):
+                raise ScenarioError(
+                    f"arm.model_error.{name}",
+                    f"expected one factor per link {self.link_names}, got {len(values)}",
+                )
 
     @property
     def redundant(self):
@@ -166,7 +174,7 @@ class UrdfArmModel:
         task, with the configuration's posture gains.
         """
         cfg = self.config
-        return TaskSpaceModel(
+        model = TaskSpaceModel(
             plant or self.make_plant(),
             TASK_FRAME,
             self.axes,
@@ -174,6 +182,27 @@ class UrdfArmModel:
             posture_stiffness=cfg.posture_stiffness,
             posture_damping=cfg.posture_damping,
         )
+        apply_model_error(model.plant, model.context, cfg.model_error)
+        return model
+
+    def with_actual_task_state(self, step_signals, desired_position):
+        """The run's per-step signals, ``task_state`` the simulated arm's ``E = [ξ - ξ_d; ξ̇]``.
+
+        The controllers log their model's ``task_state``. When that model
+        differs from the simulated arm (:class:`~safeadmit_drake.arms.config.ModelError`),
+        it is kept as ``model_task_state`` and ``task_state`` is computed from
+        the simulated plant's ``plant_state``, so every figure is the real arm's.
+        """
+        if self.config.model_error.is_exact():
+            return step_signals
+        model = self._kinematics_model()
+        xi_d = np.asarray(desired_position, dtype=float)
+        rows = []
+        for x in step_signals["plant_state"]:
+            state = model.evaluate(x)
+            rows.append(np.r_[state.position - xi_d, state.velocity])
+        actual = np.array(rows).reshape(len(step_signals["plant_state"]), 2 * xi_d.size)
+        return {**step_signals, "model_task_state": step_signals["task_state"], "task_state": actual}
 
     def initial_positions(self, desired_position):
         """Joint positions at rest with ξ = ξ_d: ``arm.initial_positions``, or solved by IK.
@@ -325,6 +354,47 @@ def _actuate_every_joint(plant, instances, effort_limits):
             if joint.num_velocities() == 1 and index not in actuated:
                 limit = effort_limits.get(joint.name(), np.inf)
                 plant.AddJointActuator(f"{joint.name()}_actuator", joint, limit)
+
+
+def _link_bodies(plant):
+    """The link of each joint that moves: its child body, in the order of the joints."""
+    return [
+        joint.child_body().index()
+        for joint in (plant.get_joint(index) for index in plant.GetJointIndices())
+        if joint.num_velocities() > 0
+    ]
+
+
+def apply_model_error(plant, context, error):
+    """Scale each link's mass, inertia and lengths in ``context`` (:class:`ModelError`).
+
+    The parameters are those of ``context`` alone: the plant's defaults,
+    and so every other context of it, keep the URDF's values.
+    """
+    if error.is_exact():
+        return
+    links = _link_bodies(plant)
+    ones = [1.0] * len(links)
+    mass = error.mass_scale or ones
+    inertia = error.inertia_scale or ones
+    length = error.length_scale or ones
+    for index, s_m, s_i, s_l in zip(links, mass, inertia, length, strict=True):
+        body = plant.get_body(index)
+        M = body.CalcSpatialInertiaInBodyFrame(context)
+        com = M.get_com()
+        central = M.CalcRotationalInertia().ShiftToCenterOfMass(M.get_mass(), com)
+        scaled = SpatialInertia.MakeFromCentralInertia(
+            s_m * M.get_mass(), s_l * com, central * (s_m * s_i * s_l**2)
+        )
+        body.SetSpatialInertiaInBodyFrame(context, scaled)
+        if s_l == 1.0:
+            continue
+        for frame_index in plant.GetFrameIndices(body.model_instance()):
+            frame = plant.get_frame(frame_index)
+            if isinstance(frame, FixedOffsetFrame) and frame.body().index() == index:
+                # Every offset on the link scales, so an offset of an offset scales whole.
+                X = frame.GetPoseInParentFrame(context)
+                frame.SetPoseInParentFrame(context, RigidTransform(X.rotation(), s_l * X.translation()))
 
 
 def _frame(plant, name, field):
