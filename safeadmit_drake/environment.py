@@ -80,6 +80,8 @@ def add_interaction_force(builder, force):
     """The scenario's :class:`InteractionForce` source."""
     if force.profile == "table":
         system = InteractionForce.from_table(force.times, force.values)
+    elif force.profile == "bumps":
+        system = InteractionForce.from_bumps(force.bumps)
     else:
         system = InteractionForce(force.amplitude, force.profile)
     return builder.AddNamedSystem("interaction_force", system)

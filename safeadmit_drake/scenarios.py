@@ -42,14 +42,17 @@ class AdmittanceConfig:
 class ForceConfig:
     """Interaction force (eq:external_force).
 
-    ``profile`` is ``paper-smooth`` (default), ``paper-literal`` or ``table``
-    (piecewise linear through ``times`` and ``values``, one row per time).
+    ``profile`` is ``paper-smooth`` (default), ``paper-literal``, ``table``
+    (piecewise linear through ``times`` and ``values``, one row per time) or
+    ``bumps`` (raised-cosine bumps, one row ``[centre, half_width, peak_1 … peak_m]``
+    each; :func:`~safeadmit_drake.laws.force_profiles.bump_force`).
     """
 
     profile: str = "paper-smooth"
     amplitude: list[float] = dataclasses.field(default_factory=lambda: [1.0, 0.0])
     times: list[float] = dataclasses.field(default_factory=list)
     values: list[list[float]] = dataclasses.field(default_factory=list)
+    bumps: list[list[float]] = dataclasses.field(default_factory=list)
 
 
 @dataclasses.dataclass

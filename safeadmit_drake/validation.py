@@ -3,7 +3,6 @@
 Every check names the scenario field at fault (:class:`ScenarioError`).
 """
 
-
 import numpy as np
 
 from safeadmit_drake.errors import ScenarioError
@@ -63,6 +62,16 @@ def validate_common(scenario):
         values = np.asarray(force.values, dtype=float)
         if values.shape != (times.size, m):
             raise ScenarioError("force.values", f"expected {times.size} rows of {m} values")
+    if force.profile == "bumps":
+        bumps = force.bumps
+        if not bumps or any(len(row) != 2 + m for row in bumps):
+            raise ScenarioError(
+                "force.bumps", f"expected at least one row [centre, half_width, {m} peaks] of {2 + m} values"
+            )
+        if any(row[1] <= 0 for row in bumps):
+            raise ScenarioError(
+                "force.bumps", "every half_width (the second value of a row) must be positive"
+            )
     dist = scenario.disturbance
     require_size("disturbance.gain", dist.gain, m)
     if dist.end <= dist.start:

@@ -5,11 +5,14 @@ on ``[20, 21)`` make the force jump at t = 10, 11 and 21. ``paper-smooth``
 uses the evidently intended half-cosine ramps ``a(1 - cos(π(t-10)))`` and
 ``a(1 + cos(π(t-20)))``, continuous with a continuous derivative; it is the
 default. ``paper-literal`` is the formula as printed.
+
+``bumps`` is the smooth family of the verification campaigns: a sum of
+raised-cosine bumps, each with its centre, half-width and peak per axis.
 """
 
 import numpy as np
 
-PROFILES = ("paper-smooth", "paper-literal", "table")
+PROFILES = ("paper-smooth", "paper-literal", "table", "bumps")
 
 
 def paper_force(t, amplitude, variant="paper-smooth"):
@@ -32,3 +35,22 @@ def table_force(t, times, values):
     """Piecewise-linear force through ``(times[k], values[k])``, held at the ends."""
     values = np.asarray(values, dtype=float)
     return np.array([np.interp(t, times, values[:, i]) for i in range(values.shape[1])])
+
+
+def bump_force(t, bumps):
+    """``Σ_k a_k (1 + cos(π (t - c_k) / w_k)) / 2`` over ``|t - c_k| < w_k``, else 0.
+
+    ``bumps`` (K, 2 + m) holds one bump per row: ``c_k, w_k, a_k``. Each
+    bump is C¹, peaks at ``a_k`` at its centre, and changes at most at
+    ``π |a_k| / (2 w_k)`` per second.
+    """
+    bumps = np.asarray(bumps, dtype=float)
+    s = (t - bumps[:, 0]) / bumps[:, 1]
+    shape = np.where(np.abs(s) < 1.0, 0.5 * (1.0 + np.cos(np.pi * s)), 0.0)
+    return shape @ bumps[:, 2:]
+
+
+def bump_force_rate_bound(bumps):
+    """The largest ``|df_i/dt|`` of :func:`bump_force` with disjoint bumps, per axis."""
+    bumps = np.asarray(bumps, dtype=float)
+    return np.max(np.pi * np.abs(bumps[:, 2:]) / (2.0 * bumps[:, 1:2]), axis=0)

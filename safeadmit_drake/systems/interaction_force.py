@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from safeadmit_drake.laws.force_profiles import paper_force, table_force
+from safeadmit_drake.laws.force_profiles import bump_force, paper_force, table_force
 
 
 class InteractionForce(LeafSystem):
@@ -41,6 +41,12 @@ class InteractionForce(LeafSystem):
         """A piecewise-linear profile through samples ``values[k]`` at ``times[k]``."""
         values = np.asarray(values, dtype=float)
         return cls(np.zeros(values.shape[1]), lambda t: table_force(t, times, values))
+
+    @classmethod
+    def from_bumps(cls, bumps):
+        """A sum of raised-cosine bumps, one row ``[centre, half_width, peaks…]`` each."""
+        bumps = np.asarray(bumps, dtype=float)
+        return cls(np.zeros(bumps.shape[1] - 2), lambda t: bump_force(t, bumps))
 
     def _calc_force(self, context, output):
         output.SetFromVector(self._profile(context.get_time()))
