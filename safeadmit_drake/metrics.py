@@ -39,6 +39,7 @@ from safeadmit_drake.laws.box_bound import BoxBound
 SCALAR_METRICS = (
     "max_constraint_value",
     "max_reference_constraint_value",
+    "reference_tolerance",
     "mode_switches",
     "ise",
     "iae",
@@ -134,6 +135,28 @@ def max_box_violation(t, position, bound, margin=0.0):
     return float(np.max(np.abs(position) - (k - margin)))
 
 
+def witness_window(scenario):
+    """Drake's witness isolation window (s): ``0.01 × accuracy × (1 s, or max_step_size if fixed-step)``.
+
+    ``accuracy`` is the context's, ``witness_accuracy`` (null: the integrator's).
+    """
+    sim = scenario.simulator
+    accuracy = scenario.witness_accuracy or sim.accuracy
+    return 0.01 * accuracy * (1.0 if sim.use_error_control else sim.max_step_size)
+
+
+def reference_tolerance(scenario, reference_velocity):
+    """How far (m) the reference may cross its bound at a switch: ``window × max_{t,i} |ξ̇_r,i|``.
+
+    A mode switch is located within the witness isolation window
+    (:func:`witness_window`), during which the reference keeps its
+    compliant-mode motion. A crossing of the shrunken bound ``k_c - D̄`` up
+    to this is the numerical tolerance of the run, not a failure of the law.
+    """
+    speed = float(np.max(np.abs(reference_velocity))) if len(reference_velocity) else 0.0
+    return witness_window(scenario) * speed
+
+
 def summarize(result, scenario):
     """The per-controller entry of ``summary.json`` for one :class:`SimulationResult`."""
     common = {
@@ -190,6 +213,7 @@ def _figures(result, scenario):
         value, when = peak_constraint_value(t, E_r[:, :m] + xi_d, E_r[:, m : 2 * m], bound, envelope)
         summary["max_reference_constraint_value"] = value
         summary["max_reference_constraint_time"] = when
+        summary["reference_tolerance"] = reference_tolerance(scenario, E_r[:, m : 2 * m])
         summary["reference_envelope"] = envelope
         summary["reference_tracking"] = error_integrals(t, E[:, :m] - E_r[:, :m])
     force_bound = getattr(result.design, "force_bound", None)

@@ -104,6 +104,7 @@ FIELD_DOMAINS = {
     "force.amplitude": symmetric(1e4, "N"),
     "force.times": symmetric(1e4, "s"),
     "force.values": symmetric(1e4, "N"),
+    "force.bumps": symmetric(1e4),
     "disturbance.sine_amplitude": symmetric(1e4, "N"),
     "disturbance.sine_frequency": symmetric(1e5, "rad/s"),
     "disturbance.random_amplitude": symmetric(1e4, "N"),
@@ -136,6 +137,9 @@ FIELD_DOMAINS = {
     "arm.initial_guess": symmetric(1e3),
     "arm.posture_stiffness": nonnegative(1e6, "1/s²"),
     "arm.posture_damping": nonnegative(1e6, "1/s"),
+    "arm.model_error.mass_scale": positive(100.0),
+    "arm.model_error.inertia_scale": positive(100.0),
+    "arm.model_error.length_scale": positive(100.0),
 }
 """Dotted field path -> :class:`Domain` of its value (of each element, for a list).
 
@@ -235,7 +239,7 @@ def _check_limits(scenario):
                 f"(end - start) × sample_rate = {count:.4g} samples exceeds the limit of "
                 f"{MAX_DISTURBANCE_SAMPLES}",
             )
-    for name in ("times", "values"):
+    for name in ("times", "values", "bumps"):
         rows = len(getattr(scenario.force, name))
         if rows > MAX_FORCE_TABLE_ROWS:
             raise ScenarioError(

@@ -19,8 +19,16 @@ from safeadmit_drake.scenario_domains import (
 )
 from safeadmit_drake.scenarios import Scenario, load_scenario, scenario_names
 
-TABLE = ["force.profile=table", "force.times=[0, 1]", "force.values=[[0, 0], [0, 0]]"]
-"""A valid force table, so that force.times and force.values hold elements."""
+TABLE = [
+    "force.profile=table",
+    "force.times=[0, 1]",
+    "force.values=[[0, 0], [0, 0]]",
+    "force.bumps=[[1, 0.5, 0, 0]]",
+    "arm.model_error.mass_scale=[1, 1]",
+    "arm.model_error.inertia_scale=[1, 1]",
+    "arm.model_error.length_scale=[1, 1]",
+]
+"""A valid force table and bumps and a model error, so that their list fields hold elements."""
 
 
 DOMAINS = {path: domain or FIELD_DOMAINS.get(path) for path, domain in numeric_paths(Scenario)}
