@@ -1,9 +1,10 @@
-"""The ``safeadmit`` command line: list scenarios, run one, sweep one.
+"""The ``safeadmit`` command line: list scenarios, run one, sweep one, verify one.
 
 Bad input exits with status 2 and one message naming the field.
 """
 
 import argparse
+import os
 import pathlib
 import sys
 import time
@@ -87,6 +88,36 @@ def _parser():
         help="give up when the scheduler cannot be reached or has no worker within SECONDS, "
         "in (0, 600] (default 10)",
     )
+    verify = commands.add_parser(
+        "verify", help="Monte Carlo and falsification campaigns of a scenario's controllers, with a report"
+    )
+    verify.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
+    verify.add_argument(
+        "--controllers", default=None, metavar="A,B,...", help="controllers (default: the scenario's)"
+    )
+    verify.add_argument("--runs", type=int, required=True, help="Monte Carlo runs per controller")
+    verify.add_argument(
+        "--falsify", type=int, default=0, metavar="EVALS", help="search runs per controller and objective"
+    )
+    verify.add_argument(
+        "--campaign", default="within-assumptions", help="a named campaign or a campaign YAML file"
+    )
+    verify.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
+    verify.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        help="override one field of every run (repeatable)",
+    )
+    verify.add_argument("--out", required=True, help="the campaign's folder; the same command resumes it")
+    verify.add_argument("--seed", type=int, default=0, help="the campaign's seed (default 0)")
+    verify.add_argument(
+        "--workers", type=int, default=None, help="local processes, 1 to the number of cores (default: all)"
+    )
+    verify.add_argument("--scheduler", default=None, metavar="ADDRESS", help="dask.distributed scheduler")
+    verify.add_argument("--scheduler-timeout", type=float, default=10.0, metavar="SECONDS")
     return parser
 
 
@@ -201,6 +232,95 @@ def _sweep(args):
     return 1 if outcome.failed else 0
 
 
+def _verify(args):
+    """Run the campaign and print its table; 0 when no run violated or failed, 1 otherwise."""
+    import contextlib
+
+    from safeadmit_drake import sweep_workers, verify
+    from safeadmit_drake.verify.report import evidence_table
+
+    controllers = args.controllers.split(",") if args.controllers else None
+    if args.scheduler and args.workers is not None:
+        raise ScenarioError("--workers", "counts local processes; leave it out with --scheduler")
+    workers = 1
+    if not args.scheduler:
+        asked = args.workers if args.workers is not None else os.cpu_count() or 1
+        workers = sweep_workers.check_workers(asked)
+    sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
+    setup, controllers = verify.prepare(
+        args.scenario,
+        args.campaign,
+        controllers,
+        args.runs,
+        args.falsify,
+        args.config,
+        args.overrides,
+        args.seed,
+    )
+    progress = _Progress()
+    with contextlib.ExitStack() as stack:
+        if args.scheduler:
+            executor = stack.enter_context(
+                sweep_workers.dask_executor(args.scheduler, args.scheduler_timeout)
+            )
+            factory = lambda: contextlib.nullcontext(executor)  # noqa: E731
+        else:
+            factory = lambda: sweep_workers.process_executor(workers)  # noqa: E731
+        print(
+            f"verify {args.scenario}: campaign {args.campaign}, {args.runs} runs × {len(controllers)} "
+            f"controllers, search {args.falsify} per objective, into {args.out}",
+            flush=True,
+        )
+        try:
+            stack.enter_context(sweep_workers.interrupt_on_signals())
+            outcome = verify.verify(
+                setup, controllers, args.runs, args.out, factory, workers, args.falsify, progress
+            )
+        except sweep_workers.Interrupted as interruption:
+            progress.close()
+            print(
+                f"safeadmit: interrupted by {interruption.signal_name}; every finished run is in "
+                f"{args.out}/results.csv; run the same command to resume",
+                file=sys.stderr,
+            )
+            return interruption.exit_status
+    progress.close()
+    print(evidence_table(outcome.evidence))
+    for case in outcome.worst_cases:
+        print(
+            f"worst {case['controller']} {case['objective']}: {case['recorded']:.6g} "
+            f"(replayed {case['replayed']:.6g}): {case['command']}"
+        )
+    print(f"{outcome.computed} new runs in {outcome.elapsed_s:.1f} s; wrote {outcome.report_path}")
+    failed = any(item.violations or item.failed for item in outcome.evidence)
+    return 1 if failed else 0
+
+
+class _Progress:
+    """A tqdm bar per stage of a campaign, showing the violations so far."""
+
+    def __init__(self):
+        self.bar, self.label = None, None
+
+    def __call__(self, done, total, violations, label):
+        from tqdm.auto import tqdm
+
+        if label != self.label or self.bar is None:
+            self.close()
+            self.bar = tqdm(total=total, desc=label, unit="run", mininterval=2.0, file=sys.stderr)
+            self.label = label
+        elif done == 1:  # the next batch of one stage (a generation of the search)
+            self.bar.total = (self.bar.total or 0) + total
+        self.bar.set_postfix(violations=violations, refresh=False)
+        self.bar.update(1)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+            self.label = None
+
+
 def _check_controllers(scenario, controllers):
     """Exit before the sweep if a controller name is unknown (other design errors are per point)."""
     from safeadmit_drake.controllers import controller_module
@@ -218,6 +338,8 @@ def main(argv=None):
             return 0
         if args.command == "sweep":
             return _sweep(args)
+        if args.command == "verify":
+            return _verify(args)
         return _run(args)
     except ScenarioError as error:
         print(f"safeadmit: error: {error}", file=sys.stderr)

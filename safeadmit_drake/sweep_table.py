@@ -63,7 +63,7 @@ config, overrides and duration applied.
 INCOMPLETE_ROW = "incomplete row in results.csv"
 """The ``error`` of a row read without an ``error`` cell."""
 
-_LEFTOVER = re.compile(r"\.(results|sweep)\.\d+\.tmp\.(csv|parquet|yaml)")
+_LEFTOVER = re.compile(r"\.(results|sweep|campaign)\.\d+\.tmp\.(csv|parquet|yaml)")
 """Names of the temporary files of an atomic write cut short by a kill."""
 
 
@@ -98,6 +98,11 @@ class SweepFolder:
         The sweep's :data:`MANIFEST_FIELDS`.
     columns : list of str
         The columns of the coming rows.
+    manifest_name : str
+        The manifest's file name (``sweep.yaml``; a campaign's is ``campaign.yaml``).
+    differences : callable
+        ``(recorded, wanted) -> list of str``: what differs between the
+        manifest on disk and this one (:func:`manifest_differences`).
 
     Attributes
     ----------
@@ -114,10 +119,12 @@ class SweepFolder:
         not empty but has no manifest; or it cannot be created.
     """
 
-    def __init__(self, path, manifest, columns):
+    def __init__(self, path, manifest, columns, manifest_name=MANIFEST_NAME, differences=None):
         self.path = pathlib.Path(path)
         self.manifest = manifest
         self.columns = list(columns)
+        self.manifest_name = manifest_name
+        self.differences = differences or manifest_differences
         self.rows = {}
         self.repaired = 0
         self._lock = None
@@ -156,18 +163,19 @@ class SweepFolder:
         for leftover in self.path.iterdir():
             if _LEFTOVER.fullmatch(leftover.name):
                 leftover.unlink()  # only this sweep writes here while it holds the lock
-        manifest_path = self.path / MANIFEST_NAME
+        manifest_path = self.path / self.manifest_name
         if manifest_path.exists():
             try:
                 recorded = yaml.safe_load(manifest_path.read_text())
             except yaml.YAMLError as error:
                 raise ScenarioError("--out", f"{manifest_path} is not a sweep manifest: {error}") from None
             wanted = yaml.safe_load(dump_manifest(self.manifest))  # as it would read back
-            differences = manifest_differences(recorded, wanted)
+            differences = self.differences(recorded, wanted)
             if differences:
+                kind = self.manifest_name.split(".")[0]
                 raise ScenarioError(
                     "--out",
-                    f"{self.path} holds another sweep ({'; '.join(differences)}); run the command "
+                    f"{self.path} holds another {kind} ({'; '.join(differences)}); run the command "
                     "that made it to resume it, or choose another folder",
                 )
             return
@@ -176,7 +184,8 @@ class SweepFolder:
             shown = ", ".join(held[:5]) + (f" and {len(held) - 5} more" if len(held) > 5 else "")
             raise ScenarioError(
                 "--out",
-                f"{self.path} is not empty and has no {MANIFEST_NAME}, so it is not a sweep folder "
+                f"{self.path} is not empty and has no {self.manifest_name}, so it is not a "
+                f"{self.manifest_name.split('.')[0]} folder "
                 f"(it holds {shown}); choose a new or empty folder",
             )
         atomic_write_text(manifest_path, dump_manifest(self.manifest))

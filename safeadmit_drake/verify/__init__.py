@@ -1,0 +1,285 @@
+"""Safety evidence: Monte Carlo and falsification campaigns, and their report (``safeadmit verify``).
+
+:func:`verify` runs a campaign (:mod:`~safeadmit_drake.verify.campaign`)
+around a scenario for each controller: ``runs`` Monte Carlo samples, then,
+with ``falsify``, a search for the worst sample
+(:mod:`~safeadmit_drake.verify.runner`). It replays each worst case from its
+file, as ``safeadmit run SCENARIO --config FILE`` would, and writes the
+report (:mod:`~safeadmit_drake.verify.report`): ``verification.md``,
+``results.csv`` (and ``results.parquet``), ``margins.png`` and one
+``worst_CONTROLLER_SEARCH.png`` per worst case.
+"""
+
+import dataclasses
+import datetime
+import json
+import math
+import pathlib
+import sys
+import time
+
+from safeadmit_drake.controllers import CONTROLLER_NAMES
+from safeadmit_drake.diagrams import validate_scenario
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.verify.campaign import Campaign, Range, campaign_names, load_campaign
+from safeadmit_drake.verify.report import evidence, plot_margins, plot_worst, write_report
+from safeadmit_drake.verify.runner import (
+    OBJECTIVES,
+    REFERENCE_SEARCH,
+    CampaignSetup,
+    Runner,
+    falsify,
+    objective_value,
+    open_campaign,
+    write_worst,
+)
+from safeadmit_drake.verify.sampling import SampleSpace
+from safeadmit_drake.verify.statistics import clopper_pearson_upper
+
+__all__ = [
+    "Campaign",
+    "Range",
+    "VerifyOutcome",
+    "campaign_names",
+    "clopper_pearson_upper",
+    "load_campaign",
+    "prepare",
+    "verify",
+]
+
+MAX_RUNS = 1_000_000
+MAX_SEED = 2**32 - 1
+
+
+@dataclasses.dataclass
+class VerifyOutcome:
+    """What :func:`verify` did: the evidence per controller, the worst cases, the files."""
+
+    evidence: list
+    worst_cases: list
+    computed: int
+    elapsed_s: float
+    report_path: pathlib.Path
+
+
+def prepare(
+    scenario,
+    campaign="within-assumptions",
+    controllers=None,
+    runs=100,
+    falsify_evaluations=0,
+    config_file=None,
+    overrides=(),
+    seed=0,
+):
+    """Check everything a campaign needs and return its :class:`~safeadmit_drake.verify.runner.CampaignSetup`.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``--runs``, ``--falsify``, ``--seed``, ``--controllers``,
+        ``--campaign`` or the campaign's or scenario's field at fault, before any run.
+    """
+    if not (isinstance(runs, int) and 1 <= runs <= MAX_RUNS):
+        raise ScenarioError("--runs", f"must be an integer in [1, {MAX_RUNS}], got {runs}")
+    if not (isinstance(falsify_evaluations, int) and 0 <= falsify_evaluations <= MAX_RUNS):
+        raise ScenarioError("--falsify", f"must be an integer in [0, {MAX_RUNS}], got {falsify_evaluations}")
+    if not (isinstance(seed, int) and 0 <= seed <= MAX_SEED):
+        raise ScenarioError("--seed", f"must be an integer in [0, {MAX_SEED}], got {seed}")
+    spec = load_campaign(campaign)
+    config_text = None
+    if config_file is not None:
+        try:
+            config_text = pathlib.Path(config_file).read_text()
+        except OSError as error:
+            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
+    base = load_scenario(scenario, config_file, [*spec.overrides, *overrides])
+    names = list(controllers or base.controllers)
+    unknown = [name for name in names if name not in CONTROLLER_NAMES]
+    if unknown or not names:
+        raise ScenarioError("--controllers", f"unknown {unknown}; expected some of {list(CONTROLLER_NAMES)}")
+    space = SampleSpace(spec, base)
+    extreme = space.scenario(space.extreme())
+    for name in names:
+        extreme.controllers = [name]
+        try:
+            validate_scenario(extreme)
+        except ScenarioError as error:
+            raise ScenarioError(
+                error.field,
+                f"at the campaign's extreme sample (smallest box, largest |ξ_d|): {error.message}",
+            ) from None
+    setup = CampaignSetup(
+        scenario=str(scenario),
+        campaign_name=str(campaign),
+        campaign=spec,
+        base=base,
+        space=space,
+        seed=seed,
+        config_text=config_text,
+        overrides=tuple(overrides),
+    )
+    return setup, names
+
+
+def verify(
+    setup, controllers, runs, out_dir, executor_factory, workers=1, falsify_evaluations=0, progress=None
+):
+    """Run the campaign of ``setup`` into ``out_dir`` and write its report.
+
+    Parameters
+    ----------
+    setup, controllers
+        From :func:`prepare`.
+    runs : int
+        Monte Carlo samples per controller (the first ``runs`` of the campaign's sequence).
+    out_dir : path-like
+    executor_factory : callable
+        ``() -> context manager of a concurrent.futures.Executor``.
+    workers : int
+        Local worker processes (runs per executor before it is replaced).
+    falsify_evaluations : int
+        New runs of the search per controller and objective (0: no search).
+    progress : callable, optional
+        ``(done, total, violations, label)``.
+
+    Returns
+    -------
+    VerifyOutcome
+    """
+    started = time.perf_counter()
+    out = pathlib.Path(out_dir)
+    with open_campaign(setup, out) as folder:
+        runner = Runner(folder, executor_factory, workers, progress)
+        for controller in controllers:
+            runner.rows(setup.monte_carlo(controller, runs), label=f"monte carlo {controller}")
+        if falsify_evaluations:
+            for controller in controllers:
+                mc = _rows(folder, controller, "monte-carlo")
+                for objective in _objectives(controller):
+                    falsify(setup, runner, controller, objective, falsify_evaluations, mc, setup.seed)
+        folder.finish()
+        rows = list(folder.rows.values())
+        worst_cases = _worst_cases(setup, out, rows)
+        items = []
+        for controller in dict.fromkeys(row["controller"] for row in rows):
+            item = evidence(
+                controller, [r for r in rows if r["controller"] == controller and r["phase"] == "monte-carlo"]
+            )
+            for objective in OBJECTIVES:
+                searched = [
+                    r for r in rows if r["controller"] == controller and r["phase"] == f"falsify-{objective}"
+                ]
+                values = [v for v in (objective_value(r, objective) for r in searched) if v is not None]
+                if searched:
+                    item.searches[objective] = {
+                        "evaluations": len(searched),
+                        "worst": max(values, default=math.nan),
+                    }
+            items.append(item)
+        plot_margins(
+            {
+                c.controller: [
+                    r for r in rows if r["controller"] == c.controller and r["phase"] == "monte-carlo"
+                ]
+                for c in items
+            },
+            out / "margins.png",
+        )
+        elapsed = time.perf_counter() - started
+        _log_call(out, setup, controllers, runs, falsify_evaluations, runner.computed, elapsed)
+        notes = _notes(setup, out)
+        report = out / "verification.md"
+        write_report(report, f"Campaign {setup.campaign_name} on {setup.scenario}", items, worst_cases, notes)
+    return VerifyOutcome(items, worst_cases, runner.computed, elapsed, report)
+
+
+def _objectives(controller):
+    return ["actual", "reference"] if controller in REFERENCE_SEARCH else ["actual"]
+
+
+def _rows(folder, controller, phase):
+    return [row for row in folder.rows.values() if row["controller"] == controller and row["phase"] == phase]
+
+
+def _worst_cases(setup, out, rows):
+    """Each controller's worst row per objective (Monte Carlo and search), written and replayed."""
+    from safeadmit_drake.metrics import summarize
+    from safeadmit_drake.simulate import simulate
+
+    cases = []
+    for controller in dict.fromkeys(row["controller"] for row in rows):
+        for objective in _objectives(controller):
+            own = [row for row in rows if row["controller"] == controller]
+            scored = [(objective_value(row, objective), row) for row in own]
+            scored = [(value, row) for value, row in scored if value is not None]
+            if not scored:
+                continue
+            value, row = max(scored, key=lambda item: item[0])
+            name = f"{controller}-{objective}"
+            command = write_worst(out, setup.scenario, row, name)
+            scenario = load_scenario(setup.scenario, out / "worst" / f"{name}.yaml")
+            result = simulate(scenario, controller)
+            summary = summarize(result, scenario)
+            replayed = summary.get(OBJECTIVES[objective])
+            plot_worst(
+                result,
+                scenario,
+                f"{controller}: worst {objective} (max h = {value:.4g})",
+                out / f"worst_{name}.png",
+            )
+            cases.append(
+                {
+                    "controller": controller,
+                    "objective": objective,
+                    "phase": row["phase"],
+                    "max_h": _float(row.get("max_constraint_value")),
+                    "max_h_ref": _float(row.get("max_reference_constraint_value")),
+                    "recorded": value,
+                    "replayed": replayed,
+                    "command": command,
+                }
+            )
+    return cases
+
+
+def _float(value):
+    return None if value in (None, "") else float(value)
+
+
+def _log_call(out, setup, controllers, runs, falsify_evaluations, computed, elapsed):
+    """Append this call to ``calls.jsonl``: when, what was asked, how many runs it made, how long."""
+    entry = {
+        "ended": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "controllers": list(controllers),
+        "runs": runs,
+        "falsify": falsify_evaluations,
+        "computed": computed,
+        "elapsed_s": round(elapsed, 2),
+        "argv": sys.argv[1:],
+    }
+    with open(out / "calls.jsonl", "a") as stream:
+        stream.write(json.dumps(entry) + "\n")
+
+
+def _notes(setup, out):
+    lines = [
+        "## Calls",
+        "",
+        "| ended | controllers | runs | falsify | new runs | wall time |",
+        "|---|---|---|---|---|---|",
+    ]
+    path = out / "calls.jsonl"
+    for line in path.read_text().splitlines():
+        entry = json.loads(line)
+        lines.append(
+            f"| {entry['ended']} | {', '.join(entry['controllers'])} | {entry['runs']} | {entry['falsify']} "
+            f"| {entry['computed']} | {entry['elapsed_s']:.1f} s |"
+        )
+    lines += [
+        "",
+        f"Campaign: `{setup.campaign_name}`, seed {setup.seed}, horizon {setup.campaign.horizon:g} s, "
+        f"{setup.space.size} sampled coordinates: {', '.join(setup.space.names)}.",
+    ]
+    return lines

@@ -1,0 +1,183 @@
+"""A campaign's report: counts, confidence bounds, worst cases and figures (``verification.md``)."""
+
+import dataclasses
+import math
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from safeadmit_drake.results_folder import atomic_path, atomic_write_text  # noqa: E402
+from safeadmit_drake.verify.statistics import clopper_pearson_upper  # noqa: E402
+
+CONFIDENCE = 0.95
+
+
+def _number(value):
+    if value is None or value == "":
+        return None
+    return float(value)
+
+
+@dataclasses.dataclass
+class ControllerEvidence:
+    """One controller's Monte Carlo counts and worst cases in one campaign.
+
+    A failed run (the simulation stopped, or a figure is not finite) counts
+    as a violation in both bounds: it is no evidence of safety.
+    """
+
+    controller: str
+    runs: int
+    failed: int
+    violations: int
+    reference_violations: int
+    reference_runs: int
+    worst: float
+    worst_reference: float
+    worst_reference_excess: float
+    run_time_s: float
+    searches: dict = dataclasses.field(default_factory=dict)
+
+    @property
+    def upper_bound(self):
+        return (
+            clopper_pearson_upper(self.violations + self.failed, self.runs, CONFIDENCE) if self.runs else None
+        )
+
+    @property
+    def reference_upper_bound(self):
+        if not self.reference_runs:
+            return None
+        return clopper_pearson_upper(self.reference_violations + self.failed, self.reference_runs, CONFIDENCE)
+
+
+def evidence(controller, rows):
+    """:class:`ControllerEvidence` of ``controller`` from its Monte Carlo rows."""
+    completed = [row for row in rows if not row.get("error")]
+    h = [_number(row.get("max_constraint_value")) for row in completed]
+    with_reference = [
+        row for row in completed if _number(row.get("max_reference_constraint_value")) is not None
+    ]
+    h_ref = [_number(row["max_reference_constraint_value"]) for row in with_reference]
+    excess = [
+        _number(row["max_reference_constraint_value"]) - (_number(row.get("reference_tolerance")) or 0.0)
+        for row in with_reference
+    ]
+    return ControllerEvidence(
+        controller=controller,
+        runs=len(rows),
+        failed=len(rows) - len(completed),
+        violations=sum(value > 0 for value in h),
+        reference_violations=sum(value > 0 for value in excess),
+        reference_runs=len(with_reference) + (len(rows) - len(completed)) if with_reference else 0,
+        worst=max(h) if h else math.nan,
+        worst_reference=max(h_ref) if h_ref else math.nan,
+        worst_reference_excess=max(excess) if excess else math.nan,
+        run_time_s=sum(_number(row.get("wall_time_s")) or 0.0 for row in completed),
+    )
+
+
+def _fmt(value, digits=4):
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "–"
+    return f"{value:.{digits}g}"
+
+
+def _percent(value):
+    return "–" if value is None else f"{100 * value:.3g} %"
+
+
+def evidence_table(items):
+    """The Markdown table of a campaign's :class:`ControllerEvidence`, one row per controller."""
+    header = (
+        "| controller | runs | failed | actual violations | 95 % bound | reference violations | 95 % bound "
+        "| worst max h (MC) | worst max h (search, evals) | worst max h_ref − tol | run time |"
+    )
+    lines = [header, "|---" * 11 + "|"]
+    for item in items:
+        search = item.searches.get("actual")
+        searched = f"{_fmt(search['worst'])} ({search['evaluations']})" if search else "–"
+        reference = f"{item.reference_violations}" if item.reference_runs else "–"
+        lines.append(
+            f"| {item.controller} | {item.runs} | {item.failed} | {item.violations} "
+            f"| {_percent(item.upper_bound)} "
+            f"| {reference} | {_percent(item.reference_upper_bound)} | {_fmt(item.worst)} | {searched} "
+            f"| {_fmt(item.worst_reference_excess)} | {item.run_time_s:.0f} s |"
+        )
+    return "\n".join(lines)
+
+
+def plot_margins(rows_by_controller, path):
+    """The distribution of each controller's max h over the Monte Carlo runs."""
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    for controller, rows in rows_by_controller.items():
+        values = [_number(row.get("max_constraint_value")) for row in rows if not row.get("error")]
+        if values:
+            ax.hist(values, bins=40, histtype="step", linewidth=1.5, label=f"{controller} ({len(values)})")
+    ax.axvline(0.0, color="k", linewidth=1)
+    ax.set_xlabel("max h = max_t,i |ξ_i| − k_ci(t)  (m; > 0 leaves the box)")
+    ax.set_ylabel("runs")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+
+
+def plot_worst(result, scenario, title, path):
+    """ξ of a replayed worst case against its box ``±k_c(t)`` (and ``±(k_c - D̄)`` for a reference)."""
+    from safeadmit_drake.laws.box_bound import BoxBound
+
+    m = len(scenario.desired_position)
+    b = scenario.bound
+    bound = BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase)
+    t = result.time
+    k, _, _ = bound.evaluate(t)
+    xi = result.signals["task_state"][:, :m] + np.asarray(scenario.desired_position)
+    fig, axes = plt.subplots(m, 1, figsize=(7, 1.9 * m + 0.6), sharex=True, squeeze=False)
+    envelope = getattr(result.design, "envelope", 0.0) or 0.0
+    for i, ax in enumerate(axes[:, 0]):
+        ax.plot(t, xi[:, i], label="ξ")
+        if "reference_state" in result.signals:
+            ax.plot(
+                t, result.signals["reference_state"][:, i] + scenario.desired_position[i], "--", label="ξ_r"
+            )
+        ax.plot(t, k[:, i], "k", linewidth=1, label="±k_c")
+        ax.plot(t, -k[:, i], "k", linewidth=1)
+        if envelope:
+            ax.plot(t, k[:, i] - envelope, "k:", linewidth=1, label="±(k_c − D̄)")
+            ax.plot(t, -(k[:, i] - envelope), "k:", linewidth=1)
+        ax.set_ylabel(f"axis {i + 1}")
+    axes[0, 0].set_title(title, fontsize=9)
+    axes[0, 0].legend(fontsize=7, ncol=4)
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110)
+    plt.close(fig)
+
+
+def write_report(path, heading, items, worst_cases, notes):
+    """``verification.md``: the table, each worst case with its replay, and ``notes`` (lines)."""
+    lines = [f"# {heading}", "", evidence_table(items), ""]
+    lines += [
+        "Violations: max h > 0 (the arm leaves the box); reference violations: max h_ref, against the",
+        "shrunken bound k_c − D̄, beyond the run's numerical tolerance (witness isolation window × the",
+        "reference's largest speed). The 95 % bounds are one-sided Clopper–Pearson; a failed run counts",
+        "as a violation in them.",
+        "",
+        "## Worst cases",
+        "",
+        "| controller | search | max h | max h_ref | replayed | command |",
+        "|---|---|---|---|---|---|",
+    ]
+    for case in worst_cases:
+        lines.append(
+            f"| {case['controller']} | {case['objective']} | {_fmt(case['max_h'], 6)} | "
+            f"{_fmt(case['max_h_ref'], 6)} | {_fmt(case['replayed'], 6)} | `{case['command']}` |"
+        )
+    lines += ["", *notes, ""]
+    atomic_write_text(path, "\n".join(lines))

@@ -1,0 +1,333 @@
+"""Running a campaign: Monte Carlo samples, then a falsification search, every run kept on disk.
+
+A campaign's folder (:func:`open_campaign`) is a sweep folder
+(:class:`~safeadmit_drake.sweep_table.SweepFolder`) whose manifest is
+``campaign.yaml``: the base scenario, the campaign, the seed. Each run is a
+:class:`CampaignRun`, keyed by its sample's complete scenario and its
+controller; its row is appended to ``results.csv`` as soon as it arrives,
+and a run whose row is there is not run again, so an interrupted campaign
+resumes, and a larger ``--runs`` or another controller extends it.
+
+Monte Carlo sample ``k`` is the same interaction for every controller
+(:func:`~safeadmit_drake.verify.sampling.monte_carlo_theta`). The
+falsification (:func:`falsify`) maximizes the run's largest constraint
+value over the campaign's cube with SciPy's ``differential_evolution``,
+starting from the Monte Carlo's worst samples; each generation's runs go to
+the executor together. Every sample's scenario is written to
+``samples/ID.yaml``; ``safeadmit run SCENARIO --config samples/ID.yaml
+--set controllers=[NAME]`` replays it.
+"""
+
+import concurrent.futures
+import dataclasses
+import functools
+import hashlib
+import json
+import math
+import pathlib
+
+import numpy as np
+
+from safeadmit_drake.results_folder import atomic_write_text
+from safeadmit_drake.scenarios import dump_scenario
+from safeadmit_drake.sweep import METRIC_COLUMNS, SweepPoint, run_point
+from safeadmit_drake.sweep_table import SweepFolder, dump_manifest
+from safeadmit_drake.verify.sampling import monte_carlo_theta
+
+MANIFEST_NAME = "campaign.yaml"
+MANIFEST_FIELDS = {
+    "format": "the manifest format",
+    "scenario": "the scenario",
+    "config": "--config",
+    "overrides": "--set",
+    "campaign": "--campaign",
+    "campaign_spec": "the campaign's ranges",
+    "seed": "--seed",
+    "base_scenario": "the resolved base scenario",
+}
+"""The fields of ``campaign.yaml``, each with the name a refusal gives it. The controllers,
+``--runs`` and ``--falsify`` are not among them: a campaign grows by more of either."""
+
+OBJECTIVES = {
+    "actual": "max_constraint_value",
+    "reference": "max_reference_constraint_value",
+}
+"""What a search maximizes: the arm's largest constraint value, or the reference's (against k_c - D̄)."""
+
+REFERENCE_SEARCH = ("proposed",)
+"""Controllers whose reference carries a guarantee (the shrunken set of eq.errorset), searched on it too."""
+
+FAILED_RUN_OBJECTIVE = 1e3
+"""The value a failed run gives the minimized objective: a search moves away from it (it is reported)."""
+
+SEARCH_STREAMS = 2**40
+"""The random streams of a search are ``(seed, SEARCH_STREAMS + k)``, apart from every Monte
+Carlo sample's ``(seed, index)``."""
+
+RUNS_PER_WORKER_PROCESS = 100
+"""Runs a local worker process does before it is replaced (each diagram keeps some memory)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class CampaignRun(SweepPoint):
+    """One run of a campaign: a sample's complete scenario (``config_text``) and a controller.
+
+    ``sample`` names the sample (``mc-000042``, ``fa-proposed-actual-0007``)
+    and ``theta`` is its point of the unit cube.
+    """
+
+    campaign: str = ""
+    phase: str = "monte-carlo"
+    sample: str = ""
+    theta: tuple = ()
+
+    @functools.cached_property
+    def key(self):
+        """A hash of the sample's complete scenario text and the controller."""
+        text = f"{self.config_text}\ncontroller: {self.controller}\n"
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+    @property
+    def sample_id(self):
+        """The file stem of the sample: its scenario's hash."""
+        return hashlib.sha256(self.config_text.encode()).hexdigest()[:16]
+
+    def identity_row(self):
+        """The columns that say which run this is (no scenario is loaded)."""
+        return {
+            "key": self.key,
+            "scenario": self.scenario,
+            "controller": self.controller,
+            "campaign": self.campaign,
+            "phase": self.phase,
+            "sample": self.sample,
+            "sample_file": f"samples/{self.sample_id}.yaml",
+            "theta": json.dumps([round(value, 17) for value in self.theta]),
+        }
+
+
+def columns(axes):
+    """The CSV header of a campaign with ``axes`` task axes."""
+    positions = [f"max_position_{i}" for i in range(1, axes + 1)]
+    identity = ["key", "scenario", "controller", "campaign", "phase", "sample", "sample_file", "theta"]
+    return [*identity, *METRIC_COLUMNS, *positions, "error"]
+
+
+def manifest_differences(recorded, wanted):
+    """What differs between two campaign manifests, one phrase per field."""
+    if not isinstance(recorded, dict):
+        recorded = {}
+    differences = []
+    for field, label in MANIFEST_FIELDS.items():
+        old, new = recorded.get(field), wanted.get(field)
+        if old == new:
+            continue
+        if field in ("config", "campaign_spec", "base_scenario"):
+            if not differences:
+                differences.append(f"{label}: another text")
+        else:
+            differences.append(f"{label}: {json.dumps(old)} in the folder, {json.dumps(new)} now")
+    return differences
+
+
+@dataclasses.dataclass
+class CampaignSetup:
+    """Everything a campaign's runs are made from.
+
+    ``scenario`` is the SCENARIO argument (a name or a file), ``base`` the
+    loaded base scenario (campaign overrides and ``--set`` applied),
+    ``space`` its :class:`~safeadmit_drake.verify.sampling.SampleSpace`.
+    """
+
+    scenario: str
+    campaign_name: str
+    campaign: object
+    base: object
+    space: object
+    seed: int
+    config_text: str = None
+    overrides: tuple = ()
+
+    def manifest(self):
+        return {
+            "format": 1,
+            "scenario": self.scenario,
+            "config": self.config_text,
+            "overrides": list(self.overrides),
+            "campaign": self.campaign_name,
+            "campaign_spec": dump_manifest(dataclasses.asdict(self.campaign)),
+            "seed": self.seed,
+            "base_scenario": dump_scenario(self.base),
+        }
+
+    def run(self, controller, theta, phase, sample):
+        """The :class:`CampaignRun` of ``controller`` on the sample at ``theta``."""
+        scenario = self.space.scenario(theta)
+        scenario.controllers = [controller]
+        return CampaignRun(
+            scenario=self.scenario,
+            controller=controller,
+            config_text=dump_scenario(scenario),
+            campaign=self.campaign_name,
+            phase=phase,
+            sample=sample,
+            theta=tuple(float(value) for value in theta),
+        )
+
+    def monte_carlo(self, controller, runs):
+        """The first ``runs`` Monte Carlo runs of ``controller``."""
+        return [
+            self.run(
+                controller, monte_carlo_theta(self.seed, k, self.space.size), "monte-carlo", f"mc-{k:06d}"
+            )
+            for k in range(runs)
+        ]
+
+
+def open_campaign(setup, out_dir):
+    """The campaign's folder, to use in a ``with`` block (locked; the manifest checked or written)."""
+    return SweepFolder(
+        out_dir,
+        setup.manifest(),
+        columns(setup.space.m),
+        manifest_name=MANIFEST_NAME,
+        differences=manifest_differences,
+    )
+
+
+class Runner:
+    """Runs campaign runs on an executor, writing each sample file and row as it comes.
+
+    Parameters
+    ----------
+    folder : SweepFolder
+        The open campaign folder.
+    executor_factory : callable
+        ``() -> context manager yielding a concurrent.futures.Executor``;
+        called once per :data:`RUNS_PER_WORKER_PROCESS` × workers runs, so
+        local worker processes are replaced.
+    workers : int
+        How many runs go to one executor before it is replaced.
+    progress : callable, optional
+        ``(done, total, violations, label)`` after each new run: ``total``
+        runs of a call to :meth:`rows` are not yet in the folder.
+    """
+
+    def __init__(self, folder, executor_factory, workers=1, progress=None):
+        self.folder = folder
+        self.executor_factory = executor_factory
+        self.chunk = RUNS_PER_WORKER_PROCESS * max(workers, 1)
+        self.progress = progress
+        self.computed = 0
+        (folder.path / "samples").mkdir(exist_ok=True)
+
+    def rows(self, runs, label=""):
+        """The rows of ``runs`` (in order), running those the folder does not hold."""
+        for run in runs:
+            self._write_sample(run)
+        pending = list({run.key: run for run in runs if not self.folder.done(run.key)}.values())
+        done, violations = 0, 0
+        for start in range(0, len(pending), self.chunk):
+            chunk = pending[start : start + self.chunk]
+            with self.executor_factory() as executor:
+                futures = {executor.submit(run_point, run): run for run in chunk}
+                try:
+                    for future in concurrent.futures.as_completed(futures):
+                        run = futures[future]
+                        try:
+                            row = {**future.result(), **run.identity_row()}
+                        except Exception as error:  # e.g. a worker process died
+                            row = {**run.identity_row(), "error": f"{type(error).__name__}: {error}"}
+                        self.folder.append(row)
+                        self.computed += 1
+                        done += 1
+                        violations += _number(row.get("max_constraint_value"), -math.inf) > 0
+                        if self.progress:
+                            self.progress(done, len(pending), violations, label)
+                finally:
+                    for future in futures:
+                        future.cancel()
+        return [self.folder.rows[run.key] for run in runs]
+
+    def _write_sample(self, run):
+        path = self.folder.path / "samples" / f"{run.sample_id}.yaml"
+        if not path.exists():
+            atomic_write_text(path, run.config_text)
+
+
+def _number(value, default=None):
+    """A CSV cell or a metric as a float; ``default`` when empty."""
+    if value is None or value == "":
+        return default
+    return float(value)
+
+
+def objective_value(row, objective):
+    """The value a search maximizes for one row; None for a failed run."""
+    if row.get("error"):
+        return None
+    return _number(row.get(OBJECTIVES[objective]))
+
+
+def falsify(setup, runner, controller, objective, evaluations, monte_carlo_rows, seed, population=15):
+    """Maximize the run's largest constraint value with differential evolution.
+
+    The population starts from the ``population`` Monte Carlo samples with
+    the largest value (and random points when there are fewer); each
+    generation is one batch of runs; the search stops after the generation
+    that brings its runs beyond the first population to ``evaluations``.
+
+    Returns
+    -------
+    list of dict
+        The rows of every run of the search, in the order they were asked.
+    """
+    from scipy.optimize import differential_evolution
+
+    ranked = sorted(
+        (row for row in monte_carlo_rows if objective_value(row, objective) is not None),
+        key=lambda row: objective_value(row, objective),
+        reverse=True,
+    )
+    init = [json.loads(row["theta"]) for row in ranked[:population]]
+    stream = SEARCH_STREAMS + 2 * list(OBJECTIVES).index(objective)
+    rng = np.random.default_rng([seed, stream])
+    while len(init) < max(population, 5):
+        init.append(rng.random(setup.space.size).tolist())
+    searched = []
+    counter = [0]
+
+    def evaluate_batch(_func, population_thetas):
+        runs = []
+        for theta in population_thetas:
+            sample = f"fa-{controller}-{objective}-{counter[0]:05d}"
+            counter[0] += 1
+            runs.append(setup.run(controller, theta, f"falsify-{objective}", sample))
+        rows = runner.rows(runs, label=f"search {controller} {objective}")
+        searched.extend(rows)
+        values = [objective_value(row, objective) for row in rows]
+        return [FAILED_RUN_OBJECTIVE if value is None else -value for value in values]
+
+    differential_evolution(
+        lambda theta: 0.0,  # every evaluation goes through evaluate_batch
+        [(0.0, 1.0)] * setup.space.size,
+        init=np.array(init),
+        maxiter=10 * math.ceil(evaluations / len(init)) + 10,  # the callback stops it
+        tol=0.0,
+        atol=0.0,
+        polish=False,
+        updating="deferred",
+        workers=evaluate_batch,
+        callback=lambda intermediate_result: len(searched) - len(init) >= evaluations,
+        rng=np.random.default_rng([seed, stream + 1]),
+    )
+    return searched
+
+
+def write_worst(folder_path, scenario_argument, row, name):
+    """Copy the worst row's sample to ``worst/NAME.yaml``; return the replay command."""
+    source = pathlib.Path(folder_path) / row["sample_file"]
+    target = pathlib.Path(folder_path) / "worst" / f"{name}.yaml"
+    target.parent.mkdir(exist_ok=True)
+    atomic_write_text(target, source.read_text())
+    return f"safeadmit run {scenario_argument} --config {target}"
