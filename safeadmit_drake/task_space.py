@@ -94,6 +94,7 @@ class TaskSpaceModel:
         self.frame = plant.GetFrameByName(frame_name)
         self.world = plant.world_frame()
         self.axes = np.asarray(axes, dtype=int)
+        self._origin = np.zeros(3)
         self.num_positions = plant.num_positions()
         self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
         self.redundant = plant.num_velocities() > len(self.axes)
@@ -121,22 +122,20 @@ class TaskSpaceModel:
 
     def evaluate(self, x):
         """All task-space terms at plant state ``x = [q; v]``."""
-        plant, ctx = self.plant, self.context
+        plant, ctx, frame, world, origin, axes = (
+            self.plant, self.context, self.frame, self.world, self._origin, self.axes
+        )
         plant.SetPositionsAndVelocities(ctx, x)
-        origin = np.zeros(3)
-        p = plant.CalcPointsPositions(ctx, self.frame, origin, self.world)[:, 0]
-        J = plant.CalcJacobianTranslationalVelocity(
-            ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
-        )[self.axes]
-        Jdot_v = plant.CalcBiasTranslationalAcceleration(
-            ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
-        )[self.axes, 0]
+        p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
+        kV = JacobianWrtVariable.kV
+        J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[axes]
+        Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[axes, 0]
         M = plant.CalcMassMatrix(ctx)
         bias = plant.CalcBiasTerm(ctx)
         if self._has_gravity:
             bias = bias - plant.CalcGravityGeneralizedForces(ctx)
         v = x[self.num_positions :]
-        state = TaskSpaceState(p[self.axes], J @ v, J, Jdot_v, M, bias, v)
+        state = TaskSpaceState(p, J @ v, J, Jdot_v, M, bias, v)
         if self.nominal_posture is not None:
             posture = posture_acceleration(
                 x[: self.num_positions],

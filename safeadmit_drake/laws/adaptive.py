@@ -1,5 +1,7 @@
 """Adaptive gain law of the switched model-reference controller (eq.Kuplaw)."""
 
+import functools
+
 import numpy as np
 
 
@@ -31,7 +33,7 @@ def switched_gain_rates(adaptation, e_a, E, mode):
     ndarray, shape (2, m, 2m)
         The rates of ``K_1`` and ``K_2``, zero on the inactive rows.
     """
-    rate = -np.outer(adaptation @ e_a, E)
+    rate = (adaptation @ -e_a)[:, None] * E
     rates = np.zeros((2,) + rate.shape)
     rates[_active_rows(mode)] = rate
     return rates
@@ -52,8 +54,13 @@ def active_gain(estimates, mode):
 
 def _active_rows(mode):
     """Index ``(p_i - 1, i)`` of each axis's row in the stacked ``[K_1, K_2]``."""
-    mode = np.asarray(mode, dtype=int)
-    return mode - 1, np.arange(mode.size)
+    return _rows_of_modes(tuple(int(p) for p in mode))
+
+
+@functools.cache
+def _rows_of_modes(modes):
+    """:func:`_active_rows` of a tuple of modes (there are ``2^m`` of them)."""
+    return np.array(modes) - 1, np.arange(len(modes))
 
 
 def per_axis_lyapunov(P_axis, m):

@@ -68,17 +68,15 @@ def box_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma):
     -------
     phi_upper, phi_lower : ndarray
     """
-    m = len(xi)
-    phi_upper = np.empty(m)
-    phi_lower = np.empty(m)
-    for i in range(m):
-        phi_upper[i] = invariance_function(xi[i] - k_c[i], xi_dot[i] - k_c_dot[i], gamma)
-        phi_lower[i] = invariance_function(-xi[i] - k_c[i], -xi_dot[i] - k_c_dot[i], gamma)
-    return phi_upper, phi_lower
+    phi_upper, phi_lower = _axis_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma)
+    return np.array(phi_upper), np.array(phi_lower)
 
 
 def invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_back, blend_band=None):
     """The invariance-controlled input ``u`` of the module docstring.
+
+    Evaluated axis by axis on Python floats: the axes are few (at most 3)
+    and independent, and the law runs at every derivative evaluation.
 
     Parameters
     ----------
@@ -99,16 +97,35 @@ def invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_ba
     -------
     InvarianceTerms
     """
-    u_nom = np.asarray(u_nom, dtype=float)
-    phi_upper, phi_lower = box_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma)
-    upper_limit = gamma + k_c_ddot - pull_back * np.maximum(phi_upper, 0.0)
-    lower_limit = -gamma - k_c_ddot + pull_back * np.maximum(phi_lower, 0.0)
-    if blend_band is None:
-        u = np.where(phi_upper >= 0.0, np.minimum(u_nom, upper_limit), u_nom)
-        u = np.where(phi_lower >= 0.0, np.maximum(u, lower_limit), u)
-    else:
-        weight_upper = np.clip((phi_upper + blend_band) / blend_band, 0.0, 1.0)
-        weight_lower = np.clip((phi_lower + blend_band) / blend_band, 0.0, 1.0)
-        u = u_nom + weight_upper * (np.minimum(u_nom, upper_limit) - u_nom)
-        u = u + weight_lower * (np.maximum(u, lower_limit) - u)
-    return InvarianceTerms(u=u, phi_upper=phi_upper, phi_lower=phi_lower)
+    phi_upper, phi_lower = _axis_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma)
+    u = []
+    axes = zip(_floats(u_nom), _floats(k_c_ddot), phi_upper, phi_lower, strict=True)
+    for u_i, k_ddot, phi_u, phi_l in axes:
+        upper_limit = gamma + k_ddot - pull_back * max(phi_u, 0.0)
+        lower_limit = -gamma - k_ddot + pull_back * max(phi_l, 0.0)
+        if blend_band is None:
+            if phi_u >= 0.0:
+                u_i = min(u_i, upper_limit)
+            if phi_l >= 0.0:
+                u_i = max(u_i, lower_limit)
+        else:
+            weight_upper = min(max((phi_u + blend_band) / blend_band, 0.0), 1.0)
+            weight_lower = min(max((phi_l + blend_band) / blend_band, 0.0), 1.0)
+            u_i = u_i + weight_upper * (min(u_i, upper_limit) - u_i)
+            u_i = u_i + weight_lower * (max(u_i, lower_limit) - u_i)
+        u.append(u_i)
+    return InvarianceTerms(u=np.array(u), phi_upper=np.array(phi_upper), phi_lower=np.array(phi_lower))
+
+
+def _floats(values):
+    """``values`` (array_like, shape (m,)) as a list of Python floats."""
+    return np.asarray(values, dtype=float).tolist()
+
+
+def _axis_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma):
+    """Lists of the upper and lower Φ per axis."""
+    phi_upper, phi_lower = [], []
+    for x, x_dot, k, k_dot in zip(_floats(xi), _floats(xi_dot), _floats(k_c), _floats(k_c_dot), strict=True):
+        phi_upper.append(invariance_function(x - k, x_dot - k_dot, gamma))
+        phi_lower.append(invariance_function(-x - k, -x_dot - k_dot, gamma))
+    return phi_upper, phi_lower

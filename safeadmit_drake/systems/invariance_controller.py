@@ -85,8 +85,9 @@ class InvarianceController(BaselineController):
         )
 
     def _tightened_bound(self, t):
-        k, k_dot, k_ddot = self._bound.evaluate(t)
-        return k - self._margin, k_dot, k_ddot
+        """``(k_c - margin, k̇_c, k̈_c)`` at ``t``, per axis as Python floats."""
+        k, k_dot, k_ddot = zip(*(self._bound.evaluate_axis(t, i) for i in range(self._m)), strict=True)
+        return [k_i - self._margin for k_i in k], k_dot, k_ddot
 
     def _law(self, context):
         kin, E = self._kinematics.Eval(context)
