@@ -63,7 +63,9 @@ class DiagramHandles:
     """The built diagram's parts, for simulation and inspection.
 
     ``observer`` is the single-link testbed's force observer;
-    ``testbed_figures(log_time, log_signals) -> dict`` its figures of a run.
+    ``testbed_figures(log_time, log_signals) -> dict`` its figures of a run;
+    ``update_timer(root_context)``, called after every simulator step, times
+    its sampled controller's update from outside.
     """
 
     plant: object
@@ -74,6 +76,7 @@ class DiagramHandles:
     view: object = None
     observer: object = None
     testbed_figures: object = None
+    update_timer: object = None
 
 
 def add_interaction_force(builder, force):

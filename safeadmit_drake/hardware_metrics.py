@@ -22,7 +22,7 @@ def force_estimate_lag(t, force, estimate, max_lag=0.2):
     return float(shifts[int(np.argmin(errors))] * dt)
 
 
-def hardware_summary(t, force, estimate, step_times, period):
+def hardware_summary(t, force, estimate, step_times, period, updates=None):
     """The hardware figures merged into a run's ``summary.json`` entry.
 
     Parameters
@@ -32,9 +32,12 @@ def hardware_summary(t, force, estimate, step_times, period):
     force, estimate : ndarray (N,) or (N, 1)
         True tip force ``f_ext`` and the observer's ``f̂``.
     step_times : ndarray
-        Wall time (s) of each controller update.
+        Wall time (s) of each timed controller update.
     period : float
         Controller sample period (s).
+    updates : int, optional
+        The number of updates of the run, when not every one was timed
+        (default: one per step time).
     """
     error = np.asarray(estimate, dtype=float) - np.asarray(force, dtype=float)
     steps = np.asarray(step_times, dtype=float)
@@ -43,7 +46,7 @@ def hardware_summary(t, force, estimate, step_times, period):
         "force_estimate_max_error": float(np.max(np.abs(error))),
         "force_estimate_lag_s": force_estimate_lag(t, force, estimate),
         "controller_period_s": float(period),
-        "controller_updates": int(steps.size),
+        "controller_updates": int(steps.size if updates is None else updates),
     }
     if steps.size:
         summary.update(

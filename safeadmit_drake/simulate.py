@@ -107,7 +107,7 @@ def simulate(scenario, controller="proposed", meshcat=None):
     context.SetAccuracy(scenario.witness_accuracy or scenario.simulator.accuracy)
     if handles.view is not None:
         handles.view.start_recording()
-    guard = _RunGuard(diagram, scenario.max_steps)
+    guard = _RunGuard(diagram, scenario.max_steps, handles.update_timer)
     simulator.set_monitor(guard)
     failure = None
     start = time.perf_counter()
@@ -158,16 +158,22 @@ def simulate(scenario, controller="proposed", meshcat=None):
 
 
 class _RunGuard:
-    """Simulator monitor: stop a run whose state turns non-finite or that exceeds ``max_steps``."""
+    """Simulator monitor: stop a run whose state turns non-finite or that exceeds ``max_steps``.
 
-    def __init__(self, diagram, max_steps):
+    ``update_timer``, when given, is called with the root context at every call.
+    """
+
+    def __init__(self, diagram, max_steps, update_timer=None):
         self._diagram = diagram
         self._max_steps = max_steps
+        self._update_timer = update_timer
         self._calls = 0
         self.failure = None
 
     def __call__(self, root_context):
         self._calls += 1  # once at Initialize, then once per step
+        if self._update_timer is not None:
+            self._update_timer(root_context)
         if self._calls > self._max_steps + 1:
             self.failure = RunFailure(
                 root_context.get_time(),

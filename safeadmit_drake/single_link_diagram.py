@@ -17,7 +17,14 @@ controller receives the observer's ``f̂`` (or the true force, when
 ``[θ - θ_d; ω]``), ``actuation`` (the applied voltage), ``interaction_force``
 (true ``f_ext``), ``force_estimate``, ``disturbance``, ``measured_angle``,
 ``measured_velocity`` and the controller's own signals.
+
+The controller's real-time cost is measured from outside it: an
+:class:`UpdateTimer`, called by the run's monitor, executes the controller's
+update (declared as a forced event as well as a periodic one) on its
+context at sample times and times the call; the result is discarded.
 """
+
+import time
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
@@ -42,10 +49,68 @@ from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.hardware_metrics import hardware_summary
 from safeadmit_drake.systems.encoder import Encoder
 from safeadmit_drake.systems.residual_observer import ResidualObserver
+from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
 from safeadmit_drake.systems.tachometer import Tachometer
 from safeadmit_drake.validation import validate_common
 
 FORCE_FEEDBACK = ("estimate", "true")
+
+TIMED_UPDATE_PERIOD = 0.01
+"""Simulated seconds between two timed controller updates (every update when sampled slower)."""
+
+
+class UpdateTimer:
+    """Wall times of a sampled controller's update, executed from outside the controller.
+
+    Called with the root context after every simulator step (a Simulator
+    monitor). When the step ends at a sample time ``k T`` with ``k`` a
+    multiple of ``stride``, it executes the controller's forced update event
+    (the same ``_update`` as its periodic event) on the controller's context
+    into a scratch state and records the wall time of that call. The
+    scratch result is discarded, so the run is unchanged; the controller
+    keeps nothing.
+
+    Parameters
+    ----------
+    controller : LeafSystem
+        A sampled controller that declares its update as a forced
+        unrestricted (``unrestricted=True``) or discrete update event.
+    period : float
+        Its sample period ``T`` (s).
+    unrestricted : bool
+    stride : int
+        Time every ``stride``-th sample.
+    """
+
+    def __init__(self, controller, period, unrestricted, stride=1):
+        self._controller = controller
+        self._period = float(period)
+        self._unrestricted = unrestricted
+        self._stride = int(stride)
+        self._scratch = None
+        self._last_sample = -1
+        self.step_times = []
+
+    def __call__(self, root_context):
+        t = root_context.get_time()
+        k = round(t / self._period)
+        if k == self._last_sample or k % self._stride or abs(t - k * self._period) > 1e-9 * max(1.0, t):
+            return
+        self._last_sample = k
+        controller = self._controller
+        context = controller.GetMyContextFromRoot(root_context)
+        if self._unrestricted:
+            if self._scratch is None:
+                self._scratch = controller.CreateDefaultContext()
+            scratch = self._scratch.get_mutable_state()
+            start = time.perf_counter()
+            controller.CalcForcedUnrestrictedUpdate(context, scratch)
+        else:
+            if self._scratch is None:
+                self._scratch = controller.AllocateDiscreteVariables()
+            start = time.perf_counter()
+            controller.CalcForcedDiscreteVariableUpdate(context, self._scratch)
+        self.step_times.append(time.perf_counter() - start)
 
 
 def validate_hardware(scenario):
@@ -157,12 +222,25 @@ def build_single_link_diagram(scenario, controller, arm, add_controller):
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}")
 
+    timer = UpdateTimer(
+        parts.controller,
+        period,
+        unrestricted=isinstance(parts.controller, SingleLinkProposedController),
+        stride=max(1, int(round(TIMED_UPDATE_PERIOD / period))),
+    )
+
     def testbed_figures(log_time, log_signals):
-        core = parts.controller
-        steps = core.step_times() if hasattr(core, "step_times") else []
         force, estimate = log_signals["interaction_force"], log_signals["force_estimate"]
-        return hardware_summary(log_time, force, estimate, steps, period)
+        updates = int(np.ceil(log_time[-1] / period - 1e-9))  # at 0, T, 2T, … before the horizon
+        return hardware_summary(log_time, force, estimate, timer.step_times, period, updates)
 
     return diagram, DiagramHandles(
-        plant, parts, loggers, q0, arm, observer=observer, testbed_figures=testbed_figures
+        plant,
+        parts,
+        loggers,
+        q0,
+        arm,
+        observer=observer,
+        testbed_figures=testbed_figures,
+        update_timer=timer,
     )

@@ -8,7 +8,6 @@ encoder and tachometer readings and the force estimate, with the voltage
 between.
 """
 
-import time
 
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
@@ -30,7 +29,9 @@ class SingleLinkBaselineController(LeafSystem):
     f̂)``; ``V`` is the computed voltage of ``u``; ``E_m`` advances to
     ``t_{k+1}`` exactly for ``f̂`` held. After the update the state holds
     ``V_k``, ``u_k``, the tracked reference at ``t_k`` and ``E_m,k+1``. The
-    wall time of every update is recorded (:meth:`step_times`).
+    update is also declared as a forced discrete update event, so that a
+    harness can execute and time it from outside
+    (``CalcForcedDiscreteVariableUpdate``).
 
     Input ports: ``measured_angle`` θ (m), ``measured_velocity`` ω (m),
     ``force_estimate`` f̂ (m).
@@ -70,7 +71,6 @@ class SingleLinkBaselineController(LeafSystem):
         self._clip_band = float(clip_band)
         A, B = admittance_matrices(self._mass, self._damping, self._stiffness)
         self._A_d, self._B_d = zero_order_hold(A, B, period)
-        self._step_times = []
 
         self._theta = self.DeclareVectorInputPort("measured_angle", m)
         self._omega = self.DeclareVectorInputPort("measured_velocity", m)
@@ -80,6 +80,7 @@ class SingleLinkBaselineController(LeafSystem):
         self._command = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
         self._voltage = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
         self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedDiscreteUpdateEvent(self._update)
         self.DeclareStateOutputPort("voltage", self._voltage)
         self.DeclareStateOutputPort("task_command", self._command)
         self.DeclareStateOutputPort("reference_state", self._reference)
@@ -95,7 +96,6 @@ class SingleLinkBaselineController(LeafSystem):
         return soft_clip(self._xi_d + e_m, e_m_dot, accel, c, c_dot, c_ddot, self._clip_band)
 
     def _update(self, context, discrete_state):
-        start = time.perf_counter()
         t = context.get_time()
         theta = self._theta.Eval(context)
         omega = self._omega.Eval(context)
@@ -112,9 +112,4 @@ class SingleLinkBaselineController(LeafSystem):
         )
         discrete_state.get_mutable_vector(self._command).SetFromVector(u)
         discrete_state.get_mutable_vector(self._voltage).SetFromVector(voltage)
-        self._step_times.append(time.perf_counter() - start)
         return EventStatus.Succeeded()
-
-    def step_times(self):
-        """Wall time (s) of every update so far, in order."""
-        return np.array(self._step_times)

@@ -13,7 +13,6 @@ the continuous design holds from sample to sample.
 """
 
 import itertools
-import time
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -49,8 +48,10 @@ class SingleLinkProposedController(LeafSystem):
     4. the active mode's gain estimate takes one Euler step of eq.Kuplaw.
 
     After the update at ``t_k`` the state holds ``V_k``, ``p_k``, ``Φ_k`` and
-    ``E_r,k+1``. The wall time of every update is recorded (a profiling
-    side channel, not system state): :meth:`step_times`.
+    ``E_r,k+1``. The update is also declared as a forced unrestricted
+    update event, so that a harness can execute and time it from outside
+    (``CalcForcedUnrestrictedUpdate``) without the system keeping any
+    record of its own.
 
     Input ports: ``measured_angle`` θ (m), ``measured_velocity`` ω (m),
     ``force_estimate`` f̂ (m).
@@ -108,7 +109,6 @@ class SingleLinkProposedController(LeafSystem):
             mode: zero_order_hold(mode_matrix(mode, design.A_1, design.A_2), design.B_a, self._period)
             for mode in itertools.product((1, 2), repeat=m)
         }
-        self._step_times = []
 
         self._theta = self.DeclareVectorInputPort("measured_angle", m)
         self._omega = self.DeclareVectorInputPort("measured_velocity", m)
@@ -120,6 +120,7 @@ class SingleLinkProposedController(LeafSystem):
         self._phi = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
         self._log = self.DeclareAbstractState(AbstractValue.Make(None))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
         self.DeclareStateOutputPort("voltage", self._voltage)
         self.DeclareStateOutputPort("reference_state", self._reference)
         self.DeclareStateOutputPort("mode", self._mode)
@@ -136,27 +137,27 @@ class SingleLinkProposedController(LeafSystem):
         )
 
     def _update(self, context, state):
-        start = time.perf_counter()
         t = context.get_time()
         m = self._m
         theta = self._theta.Eval(context)
         omega = self._omega.Eval(context)
         f = self._force.Eval(context)
         E_r = context.get_discrete_state(self._reference).get_value()
-        mode = context.get_discrete_state(self._mode).get_value().astype(int)
+        mode = [int(p) for p in context.get_discrete_state(self._mode).get_value().tolist()]
         estimates = context.get_discrete_state(self._estimates).get_value().reshape(self._shape)
 
         log = state.get_mutable_abstract_state(int(self._log))
-        phis = np.empty(m)
-        new_mode = mode.copy()
+        reference, forces = E_r.tolist(), f.tolist()
+        phis, new_mode = [], []
         for i in range(m):
-            terms = self._box.axis_terms(t, i, E_r[i], E_r[m + i], f[i])
-            phis[i] = axis_invariance_value(*terms)
-            guard = self._law.guard(mode[i], *terms, phi=phis[i])
-            new_mode[i] = self._law.next_mode(mode[i], guard)
-            if new_mode[i] != mode[i]:
-                event_record = SwitchEvent(t, i, int(mode[i]), int(new_mode[i]), float(phis[i]), float(guard))
-                log.set_value(SwitchLog(event_record, log.get_value()))
+            terms = self._box.axis_terms(t, i, reference[i], reference[m + i], forces[i])
+            phi = axis_invariance_value(*terms)
+            guard = self._law.guard(mode[i], *terms, phi=phi)
+            p = self._law.next_mode(mode[i], guard)
+            if p != mode[i]:
+                log.set_value(SwitchLog(SwitchEvent(t, i, mode[i], p, phi, guard), log.get_value()))
+            phis.append(phi)
+            new_mode.append(p)
 
         E = np.concatenate([theta - self._xi_d, omega])
         K = active_gain(estimates, new_mode)
@@ -172,11 +173,10 @@ class SingleLinkProposedController(LeafSystem):
 
         discrete = state.get_mutable_discrete_state()
         discrete.get_mutable_vector(self._reference).SetFromVector(next_E_r)
-        discrete.get_mutable_vector(self._mode).SetFromVector(new_mode.astype(float))
+        discrete.get_mutable_vector(self._mode).SetFromVector(np.array(new_mode, dtype=float))
         discrete.get_mutable_vector(self._estimates).SetFromVector(estimates.ravel())
         discrete.get_mutable_vector(self._voltage).SetFromVector(voltage)
         discrete.get_mutable_vector(self._phi).SetFromVector(phis)
-        self._step_times.append(time.perf_counter() - start)
         return EventStatus.Succeeded()
 
     def _calc_gain(self, context, output):
@@ -187,7 +187,3 @@ class SingleLinkProposedController(LeafSystem):
     def switch_events(self, context):
         """All switch events so far, oldest first."""
         return SwitchLog.events(context.get_abstract_state(int(self._log)).get_value())
-
-    def step_times(self):
-        """Wall time (s) of every update so far, in order."""
-        return np.array(self._step_times)

@@ -77,8 +77,15 @@ def test_clipped_reference_stays_inside_the_clip_bound():
     assert np.max(references) > c - 0.05
 
 
-def test_every_update_is_timed():
+def test_the_forced_update_is_the_periodic_one():
+    """A harness times the update from outside by forcing it; it must compute what the sample does."""
     controller = SingleLinkBaselineController(RecordingLaw(), ADMITTANCE, [0.0], LINK, T)
-    _run(controller, 40)
-    steps = controller.step_times()
-    assert steps.shape == (40,) and np.all(steps > 0)
+    context = _run(controller, 40, force=2.0)
+    sampled = context.Clone()
+    context.SetTime(40 * T)  # the sample time
+    forced = controller.AllocateDiscreteVariables()
+    controller.CalcForcedDiscreteVariableUpdate(context, forced)
+    Simulator(controller, sampled).AdvanceTo(context.get_time() + 0.5 * T)  # runs the sample at 40 T
+    for index in range(forced.num_groups()):
+        expected = sampled.get_discrete_state(index).get_value()
+        np.testing.assert_array_equal(forced.get_vector(index).value(), expected)

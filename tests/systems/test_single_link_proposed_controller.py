@@ -112,12 +112,19 @@ def test_only_the_active_modes_gain_estimate_adapts(design):
     np.testing.assert_array_equal(_out(controller, context, "gain"), estimates[0].ravel())
 
 
-def test_every_update_is_timed(design):
+def test_the_forced_update_is_the_periodic_one(design):
+    """A harness times the update from outside by forcing it; it must compute what the sample does."""
     controller = _controller(design)
-    _run(controller, 25, force=0.5)
-    steps = controller.step_times()
-    assert steps.shape == (25,)
-    assert np.all(steps > 0) and np.all(steps < 1.0)
+    context = _run(controller, 25, force=0.5, theta=0.05, omega=0.2)
+    sampled = context.Clone()
+    context.SetTime(25 * T)  # the sample time
+    forced = context.Clone()
+    controller.CalcForcedUnrestrictedUpdate(context, forced.get_mutable_state())
+    Simulator(controller, sampled).AdvanceTo(context.get_time() + 0.5 * T)  # runs the sample at 25 T
+    for index in range(sampled.num_discrete_state_groups()):
+        np.testing.assert_array_equal(
+            forced.get_discrete_state(index).get_value(), sampled.get_discrete_state(index).get_value()
+        )
 
 
 def test_rejects_an_unknown_switching_law(design):
