@@ -44,8 +44,8 @@ class ForceConfig:
 
     ``profile`` is ``paper-smooth`` (default), ``paper-literal``, ``table``
     (piecewise linear through ``times`` and ``values``, one row per time) or
-    ``bumps`` (raised-cosine bumps, one row ``[centre, half_width, peak_1 … peak_m]``
-    each; :func:`~safeadmit_drake.laws.force_profiles.bump_force`).
+    ``bumps`` (pushes with raised-cosine flanks, one row ``[centre, half_width,
+    hold, peak_1 … peak_m]`` each; :func:`~safeadmit_drake.laws.force_profiles.bump_force`).
     """
 
     profile: str = "paper-smooth"

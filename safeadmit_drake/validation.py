@@ -64,10 +64,13 @@ def validate_common(scenario):
             raise ScenarioError("force.values", f"expected {times.size} rows of {m} values")
     if force.profile == "bumps":
         bumps = force.bumps
-        if not bumps or any(len(row) != 2 + m for row in bumps):
+        if not bumps or any(len(row) != 3 + m for row in bumps):
             raise ScenarioError(
-                "force.bumps", f"expected at least one row [centre, half_width, {m} peaks] of {2 + m} values"
+                "force.bumps",
+                f"expected at least one row [centre, half_width, hold, {m} peaks] of {3 + m} values",
             )
+        if any(row[2] < 0 for row in bumps):
+            raise ScenarioError("force.bumps", "every hold (the third value of a row) must be at least 0")
         if any(row[1] <= 0 for row in bumps):
             raise ScenarioError(
                 "force.bumps", "every half_width (the second value of a row) must be positive"

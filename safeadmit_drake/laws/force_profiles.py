@@ -6,8 +6,9 @@ uses the evidently intended half-cosine ramps ``a(1 - cos(π(t-10)))`` and
 ``a(1 + cos(π(t-20)))``, continuous with a continuous derivative; it is the
 default. ``paper-literal`` is the formula as printed.
 
-``bumps`` is the smooth family of the verification campaigns: a sum of
-raised-cosine bumps, each with its centre, half-width and peak per axis.
+``bumps`` is the smooth family of the verification campaigns: pushes that
+rise, hold and fall with raised-cosine flanks, each with its centre, flank
+width, plateau and peak per axis.
 """
 
 import numpy as np
@@ -38,19 +39,22 @@ def table_force(t, times, values):
 
 
 def bump_force(t, bumps):
-    """``Σ_k a_k (1 + cos(π (t - c_k) / w_k)) / 2`` over ``|t - c_k| < w_k``, else 0.
+    """``Σ_k a_k φ_k(t)``: pushes that rise, hold and fall, with raised-cosine flanks.
 
-    ``bumps`` (K, 2 + m) holds one bump per row: ``c_k, w_k, a_k``. Each
-    bump is C¹, peaks at ``a_k`` at its centre, and changes at most at
-    ``π |a_k| / (2 w_k)`` per second.
+    ``bumps`` (K, 3 + m) holds one push per row: ``c_k, w_k, h_k, a_k``.
+    ``φ_k`` is 1 on the plateau ``|t - c_k| ≤ h_k / 2`` and
+    ``(1 + cos(π s)) / 2`` on the flanks, ``s = (|t - c_k| - h_k / 2) / w_k < 1``,
+    else 0. A push is C¹, peaks at ``a_k``, and changes at most at
+    ``π |a_k| / (2 w_k)`` per second; ``h_k = 0`` is a bump, and the paper's
+    push of eq:external_force (paper-smooth) is ``c = 15.5, w = 1, h = 9, a = 2a``.
     """
     bumps = np.asarray(bumps, dtype=float)
-    s = (t - bumps[:, 0]) / bumps[:, 1]
-    shape = np.where(np.abs(s) < 1.0, 0.5 * (1.0 + np.cos(np.pi * s)), 0.0)
-    return shape @ bumps[:, 2:]
+    s = (np.abs(t - bumps[:, 0]) - 0.5 * bumps[:, 2]) / bumps[:, 1]
+    shape = np.where(s <= 0.0, 1.0, np.where(s < 1.0, 0.5 * (1.0 + np.cos(np.pi * s)), 0.0))
+    return shape @ bumps[:, 3:]
 
 
 def bump_force_rate_bound(bumps):
-    """The largest ``|df_i/dt|`` of :func:`bump_force` with disjoint bumps, per axis."""
+    """The largest ``|df_i/dt|`` of :func:`bump_force` with disjoint pushes, per axis."""
     bumps = np.asarray(bumps, dtype=float)
-    return np.max(np.pi * np.abs(bumps[:, 2:]) / (2.0 * bumps[:, 1:2]), axis=0)
+    return np.max(np.pi * np.abs(bumps[:, 3:]) / (2.0 * bumps[:, 1:2]), axis=0)

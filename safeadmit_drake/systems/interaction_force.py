@@ -44,9 +44,9 @@ class InteractionForce(LeafSystem):
 
     @classmethod
     def from_bumps(cls, bumps):
-        """A sum of raised-cosine bumps, one row ``[centre, half_width, peaks…]`` each."""
+        """Pushes with raised-cosine flanks, one row ``[centre, half_width, hold, peaks…]`` each."""
         bumps = np.asarray(bumps, dtype=float)
-        return cls(np.zeros(bumps.shape[1] - 2), lambda t: bump_force(t, bumps))
+        return cls(np.zeros(bumps.shape[1] - 3), lambda t: bump_force(t, bumps))
 
     def _calc_force(self, context, output):
         output.SetFromVector(self._profile(context.get_time()))

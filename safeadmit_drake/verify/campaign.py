@@ -41,18 +41,21 @@ class Range:
 
 @dataclasses.dataclass
 class ForceFamily:
-    """The human force: ``bumps`` raised-cosine bumps, one per equal time slot of the horizon.
+    """The human force: ``bumps`` pushes, one per equal time slot of the horizon.
 
-    Each bump lies inside its slot, so the bumps never overlap and
-    ``|f_i| = max_k |a_ki|``. ``peak`` is ``|a_ki| / f̄_i`` (f̄ is
-    ``proposed.force_bound``), its sign drawn evenly; ``half_width`` is in
-    seconds, cut to the slot. A bump whose rate ``π |a| / (2 w)`` would
-    exceed ``rate_bound`` (N/s) is lowered to it.
+    A push rises over ``half_width`` seconds (a raised-cosine flank), holds
+    for ``hold`` seconds and falls as it rose
+    (:func:`~safeadmit_drake.laws.force_profiles.bump_force`). Each lies
+    inside its slot (its plateau, then its flanks, cut to fit), so the pushes
+    never overlap and ``|f_i| = max_k |a_ki|``. ``peak`` is ``|a_ki| / f̄_i``
+    (f̄ is ``proposed.force_bound``), its sign drawn evenly. A push whose
+    rate ``π |a| / (2 w)`` would exceed ``rate_bound`` (N/s) is lowered to it.
     """
 
-    bumps: int = 3
+    bumps: int = 2
     peak: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.0, 1.0))
-    half_width: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.5, 2.0))
+    half_width: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.4, 1.5))
+    hold: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.0, 4.0))
     rate_bound: float = 4.0
 
 
@@ -100,8 +103,10 @@ class Campaign:
     """A verification campaign: the distribution of the runs around a base scenario.
 
     ``horizon`` (s) is each run's duration. ``desired`` is ξ_d,i as a
-    fraction of the shrunken half-width ``min_t k_ci(t) - D̄`` of the
-    sample's box. ``overrides`` are ``path=value`` settings of every run
+    fraction of the room eq.A2cond leaves it in the sample's box,
+    ``min_t k_ci(t) - D̄ - 2 f̄_i / (M_i k_2,i)``
+    (:meth:`~safeadmit_drake.verify.sampling.SampleSpace.goal_room`), so a
+    fraction below 1 keeps ξ_d in the shrunken set and eq.A2cond true. ``overrides`` are ``path=value`` settings of every run
     (the assumption a campaign breaks, say ``proposed.switching_law=off``).
     """
 
@@ -118,6 +123,7 @@ class Campaign:
 RANGE_DOMAINS = {
     "force.peak": (0.0, 100.0),
     "force.half_width": (1e-3, 3600.0),
+    "force.hold": (0.0, 3600.0),
     "disturbance.amplitude": (0.0, 1e3),
     "disturbance.noise_share": (0.0, 1.0),
     "disturbance.frequency": (-1e4, 1e4),

@@ -60,6 +60,9 @@ REFERENCE_SEARCH = ("proposed",)
 FAILED_RUN_OBJECTIVE = 1e3
 """The value a failed run gives the minimized objective: a search moves away from it (it is reported)."""
 
+SIMULATION_FAILED = "run failed: "
+"""How a row's ``error`` begins when the simulation itself failed (:func:`~safeadmit_drake.sweep.run_point`)."""
+
 SEARCH_STREAMS = 2**40
 """The random streams of a search are ``(seed, SEARCH_STREAMS + k)``, apart from every Monte
 Carlo sample's ``(seed, index)``."""
@@ -225,7 +228,7 @@ class Runner:
         """The rows of ``runs`` (in order), running those the folder does not hold."""
         for run in runs:
             self._write_sample(run)
-        pending = list({run.key: run for run in runs if not self.folder.done(run.key)}.values())
+        pending = list({run.key: run for run in runs if not self.finished(run.key)}.values())
         done, violations = 0, 0
         for start in range(0, len(pending), self.chunk):
             chunk = pending[start : start + self.chunk]
@@ -248,6 +251,15 @@ class Runner:
                     for future in futures:
                         future.cancel()
         return [self.folder.rows[run.key] for run in runs]
+
+    def finished(self, key):
+        """Whether the folder holds ``key``'s outcome: its figures, or the failure of its simulation.
+
+        A simulation that failed (``run failed: …``) fails again, so it is
+        not repeated; a run lost to its worker (a crash, an interruption) is.
+        """
+        row = self.folder.rows.get(key)
+        return row is not None and (not row["error"] or row["error"].startswith(SIMULATION_FAILED))
 
     def _write_sample(self, run):
         path = self.folder.path / "samples" / f"{run.sample_id}.yaml"

@@ -63,6 +63,8 @@ class SampleSpace:
                 yield from (f"force.bump{k}.peak{i}" for i in range(m))
                 yield f"force.bump{k}.centre"
                 yield f"force.bump{k}.half_width"
+                if c.force.hold is not None:
+                    yield f"force.bump{k}.hold"
         d = c.disturbance
         for name in ("amplitude", "noise_share", "frequency", "start", "length"):
             if getattr(d, name) is not None:
@@ -98,8 +100,8 @@ class SampleSpace:
                 if getattr(c.bound, name) is not None:
                     getattr(b, name)[i] = getattr(c.bound, name).at(u[f"bound.{name}{i}"])
         if c.desired is not None:
-            half = np.asarray(b.offset) - np.abs(np.asarray(b.amplitude)) - self.envelope
-            s.desired_position = [float(c.desired.at(u[f"desired{i}"]) * half[i]) for i in range(self.m)]
+            room = self.goal_room(b)
+            s.desired_position = [float(c.desired.at(u[f"desired{i}"]) * room[i]) for i in range(self.m)]
         if self.links:
             factors = {}
             for name in FACTORS:
@@ -110,26 +112,47 @@ class SampleSpace:
                 s.arm = dataclasses.replace(s.arm, model_error=ModelError(**factors))
         return s
 
+    def goal_room(self, bound):
+        """The largest ``|ξ_d,i|`` eq.A2cond admits in ``bound``: ``k_ci,min - D̄ - 2 f̄_i / (M_i k_2,i)``.
+
+        ``k_2`` is the stiff mode's stiffness, ``M`` the virtual mass; 0 where
+        the box leaves no room.
+        """
+        shrunken = np.asarray(bound.offset) - np.abs(np.asarray(bound.amplitude)) - self.envelope
+        f_bar = np.asarray(self.base.proposed.force_bound, dtype=float)
+        push = (
+            2.0
+            * f_bar
+            / (np.asarray(self.base.admittance.mass) * np.asarray(self.base.proposed.stiff.stiffness))
+        )
+        return np.maximum(shrunken - push, 0.0)
+
     def _bumps(self, u):
-        """One bump per slot of the horizon, inside it, its rate cut to ``rate_bound``."""
+        """One push per slot of the horizon, inside it, its rate cut to ``rate_bound``.
+
+        The flank width is cut to a quarter of the slot, then the plateau to what is left.
+        """
         c = self.campaign
         force = c.force
         f_bar = np.asarray(self.base.proposed.force_bound, dtype=float)
         slot = c.horizon / force.bumps
         rows = []
         for k in range(force.bumps):
-            if force.half_width is None:
-                width = slot / 2
-            else:
-                width = min(force.half_width.at(u[f"force.bump{k}.half_width"]), slot / 2)
-            centre = k * slot + width + u[f"force.bump{k}.centre"] * (slot - 2 * width)
+            width = slot / 4
+            if force.half_width is not None:
+                width = min(force.half_width.at(u[f"force.bump{k}.half_width"]), width)
+            hold = (
+                0.0 if force.hold is None else min(force.hold.at(u[f"force.bump{k}.hold"]), slot - 2 * width)
+            )
+            length = 2 * width + hold
+            centre = k * slot + length / 2 + u[f"force.bump{k}.centre"] * (slot - length)
             peaks = []
             for i in range(self.m):
                 v = 2.0 * u[f"force.bump{k}.peak{i}"] - 1.0
                 magnitude = force.peak.at(abs(v)) * f_bar[i]
                 magnitude = min(magnitude, 2.0 * width * force.rate_bound / math.pi)
                 peaks.append(math.copysign(magnitude, v))
-            rows.append([centre, width, *peaks])
+            rows.append([centre, width, hold, *peaks])
         return rows
 
     def _disturbance(self, s, u):

@@ -5,7 +5,8 @@ import pytest
 
 from safeadmit_drake.laws.force_profiles import bump_force, bump_force_rate_bound
 
-BUMPS = [[2.0, 0.5, 1.5, -0.5], [5.0, 1.0, -2.0, 0.25]]
+BUMPS = [[2.0, 0.5, 0.0, 1.5, -0.5], [5.0, 1.0, 0.0, -2.0, 0.25]]
+PUSH = [[15.5, 1.0, 9.0, 2.0, 0.0]]  # the paper-smooth push of eq:external_force with a = (1, 0)
 
 
 def test_each_bump_peaks_at_its_centre_and_vanishes_outside():
@@ -25,3 +26,10 @@ def test_the_force_is_continuously_differentiable_and_its_rate_meets_the_bound()
     bound = bump_force_rate_bound(BUMPS)
     np.testing.assert_allclose(np.max(np.abs(rate), axis=0), bound, rtol=1e-6)
     assert bound == pytest.approx([np.pi * 1.5 / 1.0, np.pi * 0.5 / 1.0])
+
+
+def test_a_push_with_a_plateau_is_the_papers_smooth_push():
+    from safeadmit_drake.laws.force_profiles import paper_force
+
+    for t in np.linspace(0.0, 30.0, 3001):
+        np.testing.assert_allclose(bump_force(t, PUSH), paper_force(t, [1.0, 0.0]), atol=1e-12)

@@ -20,9 +20,9 @@ def test_monte_carlo_draws_depend_on_the_seed_and_index_alone():
 
 
 def test_the_space_names_every_varied_coordinate():
-    assert SPACE.size == 3 * 4 + 6 + 4 * 2 + 2 + 3 * 2
+    assert SPACE.size == 2 * 5 + 6 + 4 * 2 + 2 + 3 * 2
     assert "model_error.length_scale.link2" in SPACE.names
-    assert "force.bump2.half_width" in SPACE.names
+    assert "force.bump1.hold" in SPACE.names
 
 
 @pytest.mark.parametrize("scenario", SAMPLES[:20])
@@ -33,9 +33,9 @@ def test_the_force_stays_below_its_bound_and_rate(scenario):
     assert np.all(np.abs(f) <= f_bar + 1e-12)
     rate = np.abs(np.diff(f, axis=0)) / np.diff(t)[:, None]
     assert np.max(rate) <= 4.0 * (1 + 1e-3)
-    centres = [row[0] for row in scenario.force.bumps]
-    half_widths = [row[1] for row in scenario.force.bumps]
-    starts, ends = np.subtract(centres, half_widths), np.add(centres, half_widths)
+    centres = np.array([row[0] for row in scenario.force.bumps])
+    half_lengths = np.array([row[1] + row[2] / 2 for row in scenario.force.bumps])
+    starts, ends = centres - half_lengths, centres + half_lengths
     assert np.all(starts[1:] >= ends[:-1] - 1e-12)  # disjoint bumps
     assert starts[0] >= 0 and ends[-1] <= scenario.duration + 1e-12
 
@@ -48,7 +48,9 @@ def test_the_disturbance_and_the_goal_stay_inside_the_assumptions(scenario):
     assert d.start < d.end
     b = scenario.bound
     half = np.asarray(b.offset) - np.abs(b.amplitude) - SPACE.envelope
-    assert np.all(np.abs(scenario.desired_position) <= 0.5 * half + 1e-15)
+    room = half - 2.0 * np.asarray(BASE.proposed.force_bound) / 40.0  # f̄ = 2 N, M = 1, k_2 = 40
+    np.testing.assert_allclose(SPACE.goal_room(b), room, rtol=1e-12)
+    assert np.all(np.abs(scenario.desired_position) <= 0.9 * room + 1e-15)
     for name in ("mass_scale", "inertia_scale"):
         assert all(0.98 <= value <= 1.02 for value in getattr(scenario.arm.model_error, name))
 
@@ -63,8 +65,8 @@ def test_the_extreme_is_the_smallest_box_with_the_farthest_goal():
     extreme = SPACE.scenario(SPACE.extreme())
     assert extreme.bound.offset == pytest.approx([0.95 * 0.25, 0.95 * 0.35])
     assert np.abs(extreme.bound.amplitude) == pytest.approx([0.015, 0.015])
-    half = np.asarray(extreme.bound.offset) - 0.015 - SPACE.envelope
-    assert np.abs(extreme.desired_position) == pytest.approx(0.5 * half)
+    room = np.asarray(extreme.bound.offset) - 0.015 - SPACE.envelope - 2.0 * 2.0 / 40.0
+    assert np.abs(extreme.desired_position) == pytest.approx(0.9 * room)
 
 
 def test_theta_of_the_wrong_size_is_refused():

@@ -42,8 +42,8 @@ def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, extra, field):
         ("force: {peak: {low: 0.8, high: 0.2}}\n", "campaign.force.peak", "inverted range"),
         ("disturbance: {start: {low: 0.5, high: 0.5}}\n", "campaign.disturbance.start", "empty range"),
         ("bogus: 1\n", "campaign.bogus", "unknown field"),
-        # ξ_d up to 0.99 of the shrunken half-width: the stiff mode cannot stop the push there.
-        ("desired: {low: -0.99, high: 0.99}\n", "proposed.stiff", "campaign's extreme sample"),
+        # A box down to 0.3 of the base: the stiff mode cannot stop f̄ inside its shrunken set.
+        ("bound: {offset_scale: {low: 0.3, high: 1.0}}\n", "proposed.stiff", "campaign's extreme sample"),
     ],
 )
 def test_a_bad_campaign_exits_2_naming_the_field(tmp_path, capsys, text, field, words):
@@ -69,7 +69,13 @@ def test_a_campaign_resumes_extends_and_its_worst_case_replays(tmp_path, capsys)
     assert phases.count("monte-carlo") == 3
     assert phases.count("falsify-actual") >= 5 and phases.count("falsify-reference") >= 5
     assert len({row["key"] for row in rows}) == len(rows)
-    assert all(row["error"] == "" for row in rows)
+    assert all(row["error"] == "" for row in rows if row["phase"] == "monte-carlo")
+    # A search may find a sample the run cannot finish (the two-link arm folded onto its base, a
+    # singular J): recorded with its reason, never as figures.
+    failed = [row for row in rows if row["error"]]
+    assert all(
+        row["error"].startswith("run failed: ") and row["max_constraint_value"] == "" for row in failed
+    )
     for name in ("verification.md", "margins.png", "results.parquet", "worst_proposed-actual.png"):
         assert (out / name).is_file()
     report = (out / "verification.md").read_text()
@@ -77,7 +83,7 @@ def test_a_campaign_resumes_extends_and_its_worst_case_replays(tmp_path, capsys)
 
     # The worst case found replays through `safeadmit run --config` to the same margin.
     worst = out / "worst" / "proposed-actual.yaml"
-    recorded = max(float(row["max_constraint_value"]) for row in rows)
+    recorded = max(float(row["max_constraint_value"]) for row in rows if not row["error"])
     assert f"safeadmit run paper-tracking --config {worst}" in printed
     assert main(["run", "paper-tracking", "--config", str(worst), "--out", str(tmp_path / "replay")]) == 0
     summary = json.loads((tmp_path / "replay" / "summary.json").read_text())
