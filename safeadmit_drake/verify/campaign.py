@@ -106,8 +106,9 @@ class Campaign:
     fraction of the room eq.A2cond leaves it in the sample's box,
     ``min_t k_ci(t) - D̄ - 2 f̄_i / (M_i k_2,i)``
     (:meth:`~safeadmit_drake.verify.sampling.SampleSpace.goal_room`), so a
-    fraction below 1 keeps ξ_d in the shrunken set and eq.A2cond true. ``overrides`` are ``path=value`` settings of every run
-    (the assumption a campaign breaks, say ``proposed.switching_law=off``).
+    fraction below 1 keeps ξ_d in the shrunken set and eq.A2cond true.
+    ``overrides`` are ``path=value`` settings of every run (the assumption
+    a campaign breaks, say ``proposed.switching_law=off``).
     """
 
     description: str = ""

@@ -61,7 +61,7 @@ FAILED_RUN_OBJECTIVE = 1e3
 """The value a failed run gives the minimized objective: a search moves away from it (it is reported)."""
 
 SIMULATION_FAILED = "run failed: "
-"""How a row's ``error`` begins when the simulation itself failed (:func:`~safeadmit_drake.sweep.run_point`)."""
+"""How a row's ``error`` begins when the simulation itself failed (see ``sweep.run_point``)."""
 
 SEARCH_STREAMS = 2**40
 """The random streams of a search are ``(seed, SEARCH_STREAMS + k)``, apart from every Monte
