@@ -12,6 +12,10 @@ bound ``k_ci(t) - D̄``, with the time of each maximum. Between two step ends
 ``ξ(t)`` is the cubic Hermite interpolant of ``ξ`` and ``ξ̇`` at both ends,
 evaluated at :data:`PEAK_SUBDIVISIONS` - 1 interior points, so a peak
 inside a step is not missed; the figure is never below the step ends' own.
+``reference_tolerance`` is how far the reference may cross its bound by the
+witness isolation error (:func:`reference_tolerance`).
+``max_tracking_deviation = max_{t,i} |ξ_i - ξ_r,i|`` over the step ends, which
+the paper bounds by ``reference_envelope`` ``D̄`` (eq.errorset).
 
 **Errors** (trapezoidal rule over ``[0, T]``, Euclidean norm over axes):
 ``ise = ∫‖e‖² dt``, ``iae = ∫‖e‖ dt``, ``itse = ∫ t‖e‖² dt``,
@@ -21,7 +25,8 @@ inside a step is not missed; the figure is never below the step ends' own.
 **Force.** ``max_force_over_bound = max_{t,i} |f_i(t)| - f̄_i`` for a design with a force
 bound ``f̄`` (eq.A2cond): how far the applied force exceeded the design's assumption.
 
-**Control.** ``rms_control = sqrt(∫‖τ‖² dt / T)`` of the joint torque ``τ``;
+**Control.** ``rms_control = sqrt(∫‖τ‖² dt / T)`` of the joint torque ``τ``,
+``max_control = max_{t,j} |τ_j|`` over the step ends;
 ``control_total_variation = Σ_k ‖τ_{k+1} - τ_k‖₁`` over every simulator step
 (``control_total_variation_logged``: the same over the resampled series,
 which aliases a control that chatters faster than ``log_period``).
@@ -40,6 +45,9 @@ SCALAR_METRICS = (
     "max_constraint_value",
     "max_reference_constraint_value",
     "reference_tolerance",
+    "max_tracking_deviation",
+    "reference_envelope",
+    "max_control",
     "mode_switches",
     "ise",
     "iae",
@@ -204,6 +212,7 @@ def _figures(result, scenario):
         "max_position": np.max(np.abs(dense), axis=0).tolist(),
         **error_integrals(t, E[:, :m]),
         "rms_control": rms(t, tau),
+        "max_control": float(np.max(np.abs(tau))),
         "control_total_variation": total_variation(tau),
         "control_total_variation_logged": total_variation(result.signals["actuation"]),
     }
@@ -216,6 +225,7 @@ def _figures(result, scenario):
         summary["reference_tolerance"] = reference_tolerance(scenario, E_r[:, m : 2 * m])
         summary["reference_envelope"] = envelope
         summary["reference_tracking"] = error_integrals(t, E[:, :m] - E_r[:, :m])
+        summary["max_tracking_deviation"] = float(np.max(np.abs(E[:, :m] - E_r[:, :m])))
     force_bound = getattr(result.design, "force_bound", None)
     if force_bound is not None:
         # f̄ of eq.A2cond is a design assumption; the run applies whatever force its scenario says.

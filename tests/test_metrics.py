@@ -85,3 +85,19 @@ def test_peak_follows_a_time_varying_bound_and_the_margin():
     value, when = peak_constraint_value(t, xi, xi_dot, bound)
     assert value == pytest.approx(-0.01, abs=1e-6) and when == pytest.approx(1.5 * np.pi, abs=0.01)
     assert peak_constraint_value(t, xi, xi_dot, bound, margin=0.015)[0] == pytest.approx(0.005, abs=1e-6)
+
+
+def test_the_reference_tolerance_is_the_witness_window_times_the_reference_speed():
+    from safeadmit_drake.metrics import reference_tolerance, witness_window
+    from safeadmit_drake.scenarios import load_scenario
+
+    scenario = load_scenario("paper-tracking")  # RK3 with error control, witness accuracy 1e-2
+    assert witness_window(scenario) == pytest.approx(1e-4)
+    velocity = np.array([[0.01, -0.2], [0.05, 0.1]])
+    assert reference_tolerance(scenario, velocity) == pytest.approx(1e-4 * 0.2)
+    fixed = load_scenario(
+        "paper-tracking", overrides=["simulator.use_error_control=false", "simulator.max_step_size=0.001"]
+    )
+    assert witness_window(fixed) == pytest.approx(0.01 * 1e-2 * 0.001)
+    unset = load_scenario("paper-tracking", overrides=["witness_accuracy=null"])
+    assert witness_window(unset) == pytest.approx(0.01 * 1e-3)

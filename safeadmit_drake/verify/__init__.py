@@ -23,12 +23,14 @@ from safeadmit_drake.diagrams import validate_scenario
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.verify.campaign import Campaign, Range, campaign_names, load_campaign
-from safeadmit_drake.verify.report import evidence, plot_margins, plot_worst, write_report
+from safeadmit_drake.verify.report import evidence, failure_kind, plot_margins, plot_worst, write_report
 from safeadmit_drake.verify.runner import (
     OBJECTIVES,
     REFERENCE_SEARCH,
     CampaignSetup,
     Runner,
+    beyond_tolerance,
+    confirmation,
     falsify,
     objective_value,
     open_campaign,
@@ -159,13 +161,22 @@ def verify(
                 mc = _rows(folder, controller, "monte-carlo")
                 for objective in _objectives(controller):
                     falsify(setup, runner, controller, objective, falsify_evaluations, mc, setup.seed)
+        crossings = [row for row in folder.rows.values() if row["phase"] != "confirm-reference"]
+        runner.rows([confirmation(setup, row) for row in crossings if beyond_tolerance(row)], "confirm")
         folder.finish()
-        rows = list(folder.rows.values())
-        worst_cases = _worst_cases(setup, out, rows)
+        rows = [row for row in folder.rows.values() if row["phase"] != "confirm-reference"]
+        refined = {
+            row["sample"].removesuffix("-refined"): row
+            for row in folder.rows.values()
+            if row["phase"] == "confirm-reference"
+        }
+        worst_cases = _worst_cases(setup, out, rows, refined)
         items = []
         for controller in dict.fromkeys(row["controller"] for row in rows):
             item = evidence(
-                controller, [r for r in rows if r["controller"] == controller and r["phase"] == "monte-carlo"]
+                controller,
+                [r for r in rows if r["controller"] == controller and r["phase"] == "monte-carlo"],
+                {sample: row for sample, row in refined.items() if row["controller"] == controller},
             )
             for objective in OBJECTIVES:
                 searched = [
@@ -189,7 +200,7 @@ def verify(
         )
         elapsed = time.perf_counter() - started
         _log_call(out, setup, controllers, runs, falsify_evaluations, runner.computed, elapsed)
-        notes = _notes(setup, out)
+        notes = [*_failures(rows), *_notes(setup, out)]
         report = out / "verification.md"
         write_report(report, f"Campaign {setup.campaign_name} on {setup.scenario}", items, worst_cases, notes)
     return VerifyOutcome(items, worst_cases, runner.computed, elapsed, report)
@@ -203,7 +214,7 @@ def _rows(folder, controller, phase):
     return [row for row in folder.rows.values() if row["controller"] == controller and row["phase"] == phase]
 
 
-def _worst_cases(setup, out, rows):
+def _worst_cases(setup, out, rows, refined):
     """Each controller's worst row per objective (Monte Carlo and search), written and replayed."""
     from safeadmit_drake.metrics import summarize
     from safeadmit_drake.simulate import simulate
@@ -238,6 +249,8 @@ def _worst_cases(setup, out, rows):
                     "max_h_ref": _float(row.get("max_reference_constraint_value")),
                     "recorded": value,
                     "replayed": replayed,
+                    "tolerance": _float(row.get("reference_tolerance")),
+                    "refined": _float(refined.get(row["sample"], {}).get(OBJECTIVES[objective])),
                     "command": command,
                 }
             )
@@ -261,6 +274,20 @@ def _log_call(out, setup, controllers, runs, falsify_evaluations, computed, elap
     }
     with open(out / "calls.jsonl", "a") as stream:
         stream.write(json.dumps(entry) + "\n")
+
+
+def _failures(rows):
+    """Lines counting the failed runs by controller and kind."""
+    kinds = {}
+    for row in rows:
+        if row.get("error"):
+            key = (row["controller"], failure_kind(row["error"]))
+            kinds[key] = kinds.get(key, 0) + 1
+    if not kinds:
+        return []
+    lines = ["## Failed runs", "", "| controller | why | runs |", "|---|---|---|"]
+    lines += [f"| {controller} | {kind} | {count} |" for (controller, kind), count in sorted(kinds.items())]
+    return [*lines, ""]
 
 
 def _notes(setup, out):

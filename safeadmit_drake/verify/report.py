@@ -27,6 +27,9 @@ class ControllerEvidence:
 
     A failed run (the simulation stopped, or a figure is not finite) counts
     as a violation in both bounds: it is no evidence of safety.
+    ``reference_violations`` crossed the shrunken bound beyond their tolerance;
+    ``reference_confirmed`` did so again when run 100 times finer (or that
+    run is missing or failed), and only these count in the bound.
     """
 
     controller: str
@@ -34,10 +37,13 @@ class ControllerEvidence:
     failed: int
     violations: int
     reference_violations: int
+    reference_confirmed: int
     reference_runs: int
     worst: float
     worst_reference: float
     worst_reference_excess: float
+    envelope_exceeded: int
+    worst_deviation_over_envelope: float
     run_time_s: float
     searches: dict = dataclasses.field(default_factory=dict)
 
@@ -51,11 +57,26 @@ class ControllerEvidence:
     def reference_upper_bound(self):
         if not self.reference_runs:
             return None
-        return clopper_pearson_upper(self.reference_violations + self.failed, self.reference_runs, CONFIDENCE)
+        return clopper_pearson_upper(self.reference_confirmed + self.failed, self.reference_runs, CONFIDENCE)
 
 
-def evidence(controller, rows):
-    """:class:`ControllerEvidence` of ``controller`` from its Monte Carlo rows."""
+def _beyond(row):
+    value = _number(row.get("max_reference_constraint_value")) if not row.get("error") else None
+    return value is not None and value > (_number(row.get("reference_tolerance")) or 0.0)
+
+
+def failure_kind(error):
+    """The kind of a failed run's error, without its numbers: ``LinAlgError: singular configuration``."""
+    text = error.removeprefix("run failed: ")
+    return ":".join(text.split(":")[:2]).strip()
+
+
+def evidence(controller, rows, refined=None):
+    """:class:`ControllerEvidence` of ``controller`` from its Monte Carlo rows.
+
+    ``refined`` maps a sample name to the row of its confirmation run.
+    """
+    refined = refined or {}
     completed = [row for row in rows if not row.get("error")]
     h = [_number(row.get("max_constraint_value")) for row in completed]
     with_reference = [
@@ -66,16 +87,32 @@ def evidence(controller, rows):
         _number(row["max_reference_constraint_value"]) - (_number(row.get("reference_tolerance")) or 0.0)
         for row in with_reference
     ]
+    ratios = [
+        _number(row["max_tracking_deviation"]) / _number(row["reference_envelope"])
+        for row in completed
+        if _number(row.get("max_tracking_deviation")) is not None and _number(row.get("reference_envelope"))
+    ]
     return ControllerEvidence(
         controller=controller,
         runs=len(rows),
         failed=len(rows) - len(completed),
         violations=sum(value > 0 for value in h),
         reference_violations=sum(value > 0 for value in excess),
+        reference_confirmed=sum(
+            _beyond(row)
+            and (
+                row["sample"] not in refined
+                or refined[row["sample"]].get("error")
+                or _beyond(refined[row["sample"]])
+            )
+            for row in with_reference
+        ),
         reference_runs=len(with_reference) + (len(rows) - len(completed)) if with_reference else 0,
         worst=max(h) if h else math.nan,
         worst_reference=max(h_ref) if h_ref else math.nan,
         worst_reference_excess=max(excess) if excess else math.nan,
+        envelope_exceeded=sum(ratio > 1.0 for ratio in ratios),
+        worst_deviation_over_envelope=max(ratios) if ratios else math.nan,
         run_time_s=sum(_number(row.get("wall_time_s")) or 0.0 for row in completed),
     )
 
@@ -94,18 +131,23 @@ def evidence_table(items):
     """The Markdown table of a campaign's :class:`ControllerEvidence`, one row per controller."""
     header = (
         "| controller | runs | failed | actual violations | 95 % bound | reference violations | 95 % bound "
-        "| worst max h (MC) | worst max h (search, evals) | worst max h_ref − tol | run time |"
+        "| worst max h (MC) | worst max h (search, evals) | worst max h_ref − tol "
+        "| runs with ‖ξ − ξ_r‖∞ > D̄ | worst ‖ξ − ξ_r‖∞ / D̄ | run time |"
     )
-    lines = [header, "|---" * 11 + "|"]
+    lines = [header, "|---" * 13 + "|"]
     for item in items:
         search = item.searches.get("actual")
         searched = f"{_fmt(search['worst'])} ({search['evaluations']})" if search else "–"
-        reference = f"{item.reference_violations}" if item.reference_runs else "–"
+        reference = "–"
+        if item.reference_runs:
+            reference = f"{item.reference_violations} ({item.reference_confirmed} confirmed)"
         lines.append(
             f"| {item.controller} | {item.runs} | {item.failed} | {item.violations} "
             f"| {_percent(item.upper_bound)} "
             f"| {reference} | {_percent(item.reference_upper_bound)} | {_fmt(item.worst)} | {searched} "
-            f"| {_fmt(item.worst_reference_excess)} | {item.run_time_s:.0f} s |"
+            f"| {_fmt(item.worst_reference_excess)} "
+            f"| {item.envelope_exceeded if not math.isnan(item.worst_deviation_over_envelope) else '–'} "
+            f"| {_fmt(item.worst_deviation_over_envelope, 3)} | {item.run_time_s:.0f} s |"
         )
     return "\n".join(lines)
 
@@ -171,13 +213,22 @@ def write_report(path, heading, items, worst_cases, notes):
         "",
         "## Worst cases",
         "",
-        "| controller | search | max h | max h_ref | replayed | command |",
-        "|---|---|---|---|---|---|",
+        "| controller | search | max h | max h_ref | tolerance | replayed | refined run | command |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for case in worst_cases:
         lines.append(
             f"| {case['controller']} | {case['objective']} | {_fmt(case['max_h'], 6)} | "
-            f"{_fmt(case['max_h_ref'], 6)} | {_fmt(case['replayed'], 6)} | `{case['command']}` |"
+            f"{_fmt(case['max_h_ref'], 6)} | {_fmt(case['tolerance'], 3)} | {_fmt(case['replayed'], 6)} | "
+            f"{_fmt(case['refined'], 6)} | `{case['command']}` |"
         )
-    lines += ["", *notes, ""]
+    lines += [
+        "",
+        "The replay runs the worst case's file again, as the command does; it must give the recorded",
+        "value to the last digit. The refined run is the same sample with 100 times finer integrator",
+        "and witness accuracies (for a reference crossing beyond its tolerance).",
+        "",
+        *notes,
+        "",
+    ]
     atomic_write_text(path, "\n".join(lines))

@@ -63,6 +63,9 @@ FAILED_RUN_OBJECTIVE = 1e3
 SIMULATION_FAILED = "run failed: "
 """How a row's ``error`` begins when the simulation itself failed (see ``sweep.run_point``)."""
 
+REFINEMENT = 0.01
+"""A confirmation run's accuracies, as a fraction of the campaign's."""
+
 SEARCH_STREAMS = 2**40
 """The random streams of a search are ``(seed, SEARCH_STREAMS + k)``, apart from every Monte
 Carlo sample's ``(seed, index)``."""
@@ -163,10 +166,19 @@ class CampaignSetup:
             "base_scenario": dump_scenario(self.base),
         }
 
-    def run(self, controller, theta, phase, sample):
-        """The :class:`CampaignRun` of ``controller`` on the sample at ``theta``."""
+    def run(self, controller, theta, phase, sample, refined=False):
+        """The :class:`CampaignRun` of ``controller`` on the sample at ``theta``.
+
+        ``refined`` runs it with the integrator's and the witnesses' accuracy
+        times :data:`REFINEMENT` (:func:`confirmation`).
+        """
         scenario = self.space.scenario(theta)
         scenario.controllers = [controller]
+        if refined:
+            scenario.witness_accuracy = REFINEMENT * (
+                scenario.witness_accuracy or scenario.simulator.accuracy
+            )
+            scenario.simulator.accuracy *= REFINEMENT
         return CampaignRun(
             scenario=self.scenario,
             controller=controller,
@@ -334,6 +346,25 @@ def falsify(setup, runner, controller, objective, evaluations, monte_carlo_rows,
         rng=np.random.default_rng([seed, stream + 1]),
     )
     return searched
+
+
+def beyond_tolerance(row):
+    """Whether a completed row's reference crossed its bound by more than its numerical tolerance."""
+    value = _number(row.get("max_reference_constraint_value")) if not row.get("error") else None
+    return value is not None and value > (_number(row.get("reference_tolerance")) or 0.0)
+
+
+def confirmation(setup, row):
+    """The run that confirms a reference crossing: the same sample, 100 times finer accuracies.
+
+    Drake tests a witness's sign at step ends, so a guard that rises above
+    zero and falls back inside one step switches nothing: the reference then
+    crosses its bound between two steps by up to its curvature × step² / 8.
+    A crossing that the refined run (shorter steps, a smaller isolation
+    window) does not repeat is of the integration, not of the law.
+    """
+    theta = json.loads(row["theta"])
+    return setup.run(row["controller"], theta, "confirm-reference", f"{row['sample']}-refined", refined=True)
 
 
 def write_worst(folder_path, scenario_argument, row, name):

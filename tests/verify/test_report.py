@@ -1,0 +1,72 @@
+"""A campaign's evidence from its rows: counts, confirmed crossings, failures and bounds."""
+
+import math
+
+import pytest
+
+from safeadmit_drake.verify.report import evidence, evidence_table, failure_kind
+from safeadmit_drake.verify.statistics import clopper_pearson_upper
+
+
+def row(sample, h, h_ref=None, tolerance=1e-5, error="", deviation=0.01, envelope=0.015):
+    cells = {"sample": sample, "controller": "proposed", "phase": "monte-carlo", "error": error}
+    if not error:
+        cells.update(
+            max_constraint_value=str(h),
+            max_reference_constraint_value="" if h_ref is None else str(h_ref),
+            reference_tolerance=str(tolerance),
+            max_tracking_deviation=str(deviation),
+            reference_envelope=str(envelope),
+            wall_time_s="0.5",
+        )
+    return cells
+
+
+ROWS = [
+    row("mc-0", -0.02, -1e-3),
+    row("mc-1", 0.004, -2e-3, deviation=0.02),  # leaves the box, and ‖ξ - ξ_r‖ > D̄
+    row("mc-2", -0.01, 2e-5),  # crosses beyond its tolerance: a confirmation run decides
+    row("mc-3", -0.01, 5e-6),  # crosses within its tolerance
+    row("mc-4", -0.01, 3e-5),
+    row(
+        "mc-5",
+        None,
+        error="run failed: LinAlgError: singular configuration: σ 0.000998 < 0.001 (at t = 9.8 s)",
+    ),
+]
+
+
+def test_counts_separate_violations_crossings_confirmations_and_failures():
+    refined = {"mc-2": row("mc-2-refined", -0.01, -4e-8), "mc-4": row("mc-4-refined", -0.01, 2.5e-5)}
+    item = evidence("proposed", ROWS, refined)
+    assert (item.runs, item.failed, item.violations) == (6, 1, 1)
+    assert (item.reference_violations, item.reference_confirmed) == (2, 1)
+    assert item.worst == 0.004
+    assert item.worst_reference_excess == pytest.approx(3e-5 - 1e-5)
+    assert item.envelope_exceeded == 1
+    assert item.worst_deviation_over_envelope == pytest.approx(0.02 / 0.015)
+    # A failed run is no evidence of safety: it counts as a violation in both bounds.
+    assert item.upper_bound == clopper_pearson_upper(2, 6)
+    assert item.reference_upper_bound == clopper_pearson_upper(2, 6)
+
+
+def test_a_crossing_without_its_confirmation_counts_as_confirmed():
+    item = evidence("proposed", ROWS, {})
+    assert item.reference_confirmed == item.reference_violations == 2
+
+
+def test_the_table_shows_each_count():
+    table = evidence_table([evidence("proposed", ROWS, {})])
+    assert "| proposed | 6 | 1 | 1 |" in table
+    assert "2 (2 confirmed)" in table
+
+
+def test_a_controller_without_a_reference_has_no_reference_bound():
+    rows = [row("mc-0", -0.02), row("mc-1", -0.03)]
+    item = evidence("cbf", rows)
+    assert item.reference_runs == 0 and item.reference_upper_bound is None
+    assert math.isnan(item.worst_reference)
+
+
+def test_a_failure_kind_drops_the_numbers():
+    assert failure_kind(ROWS[-1]["error"]) == "LinAlgError: singular configuration"

@@ -1,0 +1,48 @@
+"""Campaign runs: their identity, their confirmation runs, and the manifest that guards a folder."""
+
+import numpy as np
+import yaml
+
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.verify import prepare
+from safeadmit_drake.verify.runner import confirmation, manifest_differences
+
+SETUP, _ = prepare("paper-tracking", runs=2)
+THETA = np.linspace(0.05, 0.95, SETUP.space.size)
+
+
+def test_a_run_is_keyed_by_its_complete_scenario_and_controller():
+    a = SETUP.run("proposed", THETA, "monte-carlo", "mc-000000")
+    again = SETUP.run("proposed", THETA.copy(), "falsify-actual", "fa-proposed-actual-00003")
+    assert a.key == again.key  # the same sample found twice is one run
+    assert SETUP.run("ablf", THETA, "monte-carlo", "mc-000000").key != a.key
+    assert SETUP.run("proposed", THETA * 0.9, "monte-carlo", "mc-000001").key != a.key
+    assert yaml.safe_load(a.config_text)["controllers"] == ["proposed"]
+
+
+def test_monte_carlo_sample_k_is_the_same_interaction_for_every_controller():
+    proposed, ablf = SETUP.monte_carlo("proposed", 2), SETUP.monte_carlo("ablf", 2)
+    assert [run.theta for run in proposed] == [run.theta for run in ablf]
+    assert [run.sample for run in proposed] == ["mc-000000", "mc-000001"]
+
+
+def test_a_confirmation_runs_the_sample_100_times_finer():
+    run = SETUP.run("proposed", THETA, "monte-carlo", "mc-000007")
+    row = {**run.identity_row(), "controller": "proposed"}
+    check = confirmation(SETUP, row)
+    base = load_scenario("paper-tracking", config_text=run.config_text)
+    fine = load_scenario("paper-tracking", config_text=check.config_text)
+    assert fine.simulator.accuracy == base.simulator.accuracy * 0.01
+    assert fine.witness_accuracy == base.witness_accuracy * 0.01
+    assert fine.force == base.force and fine.bound == base.bound
+    assert check.sample == "mc-000007-refined" and check.phase == "confirm-reference"
+
+
+def test_the_manifest_names_what_differs():
+    recorded = SETUP.manifest()
+    assert manifest_differences(recorded, SETUP.manifest()) == []
+    other, _ = prepare("paper-tracking", runs=2, seed=5)
+    assert manifest_differences(recorded, other.manifest()) == ["--seed: 0 in the folder, 5 now"]
+    broken, _ = prepare("paper-tracking", "switching-off", runs=2)
+    differences = manifest_differences(recorded, broken.manifest())
+    assert differences[0] == '--campaign: "within-assumptions" in the folder, "switching-off" now'
