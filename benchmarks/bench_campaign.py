@@ -19,12 +19,12 @@ from safeadmit_drake.verify import prepare, verify
 
 
 def campaign_wall_time(args, workers, folder):
-    """Seconds for the whole campaign (runs, report, worst-case replays) on ``workers`` processes."""
+    """Seconds for the whole campaign (runs, confirmations, report, worst-case replays) on ``workers``."""
     setup, controllers = prepare(args.scenario, args.campaign, [args.controller], args.runs)
     start = time.perf_counter()
     outcome = verify(setup, controllers, args.runs, folder, lambda: process_executor(workers), workers)
     wall = time.perf_counter() - start
-    assert outcome.computed == args.runs, outcome.computed
+    assert outcome.computed >= args.runs, outcome.computed  # and a confirmation run per crossing
     return wall
 
 

@@ -23,10 +23,17 @@ from safeadmit_drake.diagrams import validate_scenario
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.verify.campaign import Campaign, Range, campaign_names, load_campaign
-from safeadmit_drake.verify.report import evidence, failure_kind, plot_margins, plot_worst, write_report
+from safeadmit_drake.verify.report import (
+    evidence,
+    failure_kind,
+    paired_table,
+    plot_margins,
+    plot_worst,
+    write_report,
+)
 from safeadmit_drake.verify.runner import (
+    GUARANTEED_REFERENCE,
     OBJECTIVES,
-    REFERENCE_SEARCH,
     CampaignSetup,
     Runner,
     beyond_tolerance,
@@ -177,6 +184,7 @@ def verify(
                 controller,
                 [r for r in rows if r["controller"] == controller and r["phase"] == "monte-carlo"],
                 {sample: row for sample, row in refined.items() if row["controller"] == controller},
+                guaranteed=controller in GUARANTEED_REFERENCE,
             )
             for objective in OBJECTIVES:
                 searched = [
@@ -189,25 +197,28 @@ def verify(
                         "worst": max(values, default=math.nan),
                     }
             items.append(item)
-        plot_margins(
-            {
-                c.controller: [
-                    r for r in rows if r["controller"] == c.controller and r["phase"] == "monte-carlo"
-                ]
-                for c in items
-            },
-            out / "margins.png",
-        )
+        monte_carlo = {
+            c.controller: [r for r in rows if r["controller"] == c.controller and r["phase"] == "monte-carlo"]
+            for c in items
+        }
+        plot_margins(monte_carlo, out / "margins.png")
         elapsed = time.perf_counter() - started
         _log_call(out, setup, controllers, runs, falsify_evaluations, runner.computed, elapsed)
         notes = [*_failures(rows), *_notes(setup, out)]
         report = out / "verification.md"
-        write_report(report, f"Campaign {setup.campaign_name} on {setup.scenario}", items, worst_cases, notes)
+        write_report(
+            report,
+            f"Campaign {setup.campaign_name} on {setup.scenario}",
+            items,
+            worst_cases,
+            notes,
+            paired_table(monte_carlo),
+        )
     return VerifyOutcome(items, worst_cases, runner.computed, elapsed, report)
 
 
 def _objectives(controller):
-    return ["actual", "reference"] if controller in REFERENCE_SEARCH else ["actual"]
+    return ["actual", "reference"] if controller in GUARANTEED_REFERENCE else ["actual"]
 
 
 def _rows(folder, controller, phase):

@@ -71,16 +71,21 @@ def failure_kind(error):
     return ":".join(text.split(":")[:2]).strip()
 
 
-def evidence(controller, rows, refined=None):
+def evidence(controller, rows, refined=None, guaranteed=True):
     """:class:`ControllerEvidence` of ``controller`` from its Monte Carlo rows.
 
     ``refined`` maps a sample name to the row of its confirmation run.
+    ``guaranteed`` says whether the controller's reference carries a
+    guarantee (the shrunken set, ‖ξ − ξ_r‖ ≤ D̄); without one, its reference
+    is not counted.
     """
     refined = refined or {}
     completed = [row for row in rows if not row.get("error")]
     h = [_number(row.get("max_constraint_value")) for row in completed]
     with_reference = [
-        row for row in completed if _number(row.get("max_reference_constraint_value")) is not None
+        row
+        for row in completed
+        if guaranteed and _number(row.get("max_reference_constraint_value")) is not None
     ]
     h_ref = [_number(row["max_reference_constraint_value"]) for row in with_reference]
     excess = [
@@ -89,7 +94,7 @@ def evidence(controller, rows, refined=None):
     ]
     ratios = [
         _number(row["max_tracking_deviation"]) / _number(row["reference_envelope"])
-        for row in completed
+        for row in with_reference
         if _number(row.get("max_tracking_deviation")) is not None and _number(row.get("reference_envelope"))
     ]
     return ControllerEvidence(
@@ -152,6 +157,42 @@ def evidence_table(items):
     return "\n".join(lines)
 
 
+PAIRED_METRICS = ("ise", "iae", "itse", "itae", "rms_control", "max_control", "control_total_variation")
+"""The figures :func:`paired_table` compares sample by sample."""
+
+
+def paired_table(rows_by_controller, reference="proposed"):
+    """Each controller against ``reference`` on the Monte Carlo samples both completed.
+
+    Per figure: the median over the shared samples of each controller, and
+    the share of those samples on which ``reference`` has the lower value.
+    Empty without ``reference`` or another controller.
+    """
+    if reference not in rows_by_controller or len(rows_by_controller) < 2:
+        return ""
+    own = {row["sample"]: row for row in rows_by_controller[reference] if not row.get("error")}
+    lines = [
+        f"| controller | shared samples | {' | '.join(PAIRED_METRICS)} |",
+        "|---" * (len(PAIRED_METRICS) + 2) + "|",
+    ]
+    for controller, rows in rows_by_controller.items():
+        if controller == reference:
+            continue
+        shared = [(own[row["sample"]], row) for row in rows if not row.get("error") and row["sample"] in own]
+        if not shared:
+            continue
+        cells = []
+        for name in PAIRED_METRICS:
+            mine = np.array([_number(a.get(name)) for a, _ in shared], dtype=float)
+            theirs = np.array([_number(b.get(name)) for _, b in shared], dtype=float)
+            lower = float(np.mean(mine < theirs))
+            cells.append(
+                f"{_fmt(float(np.median(theirs)))} vs {_fmt(float(np.median(mine)))} ({100 * lower:.0f} %)"
+            )
+        lines.append(f"| {controller} | {len(shared)} | {' | '.join(cells)} |")
+    return "\n".join(lines)
+
+
 def plot_margins(rows_by_controller, path):
     """The distribution of each controller's max h over the Monte Carlo runs."""
     fig, ax = plt.subplots(figsize=(7, 3.6))
@@ -202,8 +243,11 @@ def plot_worst(result, scenario, title, path):
     plt.close(fig)
 
 
-def write_report(path, heading, items, worst_cases, notes):
-    """``verification.md``: the table, each worst case with its replay, and ``notes`` (lines)."""
+def write_report(path, heading, items, worst_cases, notes, paired=""):
+    """``verification.md``: the table, each worst case with its replay, and ``notes`` (lines).
+
+    ``paired`` is a :func:`paired_table`.
+    """
     lines = [f"# {heading}", "", evidence_table(items), ""]
     lines += [
         "Violations: max h > 0 (the arm leaves the box); reference violations: max h_ref, against the",
@@ -222,6 +266,17 @@ def write_report(path, heading, items, worst_cases, notes):
             f"{_fmt(case['max_h_ref'], 6)} | {_fmt(case['tolerance'], 3)} | {_fmt(case['replayed'], 6)} | "
             f"{_fmt(case['refined'], 6)} | `{case['command']}` |"
         )
+    if paired:
+        lines += [
+            "",
+            "## Sample by sample against the proposed controller",
+            "",
+            "Each cell: the controller's median over the samples both completed, vs the proposed",
+            "controller's, and (in brackets) the share of those samples on which the proposed",
+            "controller's value is lower.",
+            "",
+            paired,
+        ]
     lines += [
         "",
         "The replay runs the worst case's file again, as the command does; it must give the recorded",

@@ -54,8 +54,10 @@ OBJECTIVES = {
 }
 """What a search maximizes: the arm's largest constraint value, or the reference's (against k_c - D̄)."""
 
-REFERENCE_SEARCH = ("proposed",)
-"""Controllers whose reference carries a guarantee (the shrunken set of eq.errorset), searched on it too."""
+GUARANTEED_REFERENCE = ("proposed",)
+"""Controllers whose reference carries a guarantee, the shrunken set of eq.errorset: their reference
+is searched, its crossings confirmed and counted. The baselines' references (the raw admittance
+reference of invariance control, the soft-clipped ones of ABLF, PPC and the CBF) promise nothing."""
 
 FAILED_RUN_OBJECTIVE = 1e3
 """The value a failed run gives the minimized objective: a search moves away from it (it is reported)."""
@@ -349,7 +351,9 @@ def falsify(setup, runner, controller, objective, evaluations, monte_carlo_rows,
 
 
 def beyond_tolerance(row):
-    """Whether a completed row's reference crossed its bound by more than its numerical tolerance."""
+    """Whether a completed row's guaranteed reference crossed its bound by more than its tolerance."""
+    if row["controller"] not in GUARANTEED_REFERENCE:
+        return False
     value = _number(row.get("max_reference_constraint_value")) if not row.get("error") else None
     return value is not None and value > (_number(row.get("reference_tolerance")) or 0.0)
 

@@ -61,12 +61,35 @@ def test_the_table_shows_each_count():
     assert "2 (2 confirmed)" in table
 
 
-def test_a_controller_without_a_reference_has_no_reference_bound():
-    rows = [row("mc-0", -0.02), row("mc-1", -0.03)]
-    item = evidence("cbf", rows)
-    assert item.reference_runs == 0 and item.reference_upper_bound is None
-    assert math.isnan(item.worst_reference)
+def test_a_controller_without_a_guaranteed_reference_has_no_reference_bound():
+    rows = [row("mc-0", -0.02), row("mc-1", -0.03, h_ref=0.05)]  # a raw reference leaves the box
+    for item in (evidence("cbf", rows[:1]), evidence("invariance", rows, guaranteed=False)):
+        assert item.reference_runs == 0 and item.reference_upper_bound is None
+        assert math.isnan(item.worst_reference) and math.isnan(item.worst_deviation_over_envelope)
 
 
 def test_a_failure_kind_drops_the_numbers():
     assert failure_kind(ROWS[-1]["error"]) == "LinAlgError: singular configuration"
+
+
+def test_paired_comparison_uses_the_samples_both_completed():
+    from safeadmit_drake.verify.report import paired_table
+
+    def run(sample, ise, error=""):
+        return {
+            "sample": sample,
+            "error": error,
+            **{name: str(ise) for name in ("ise", "iae", "itse", "itae")},
+            "rms_control": "1",
+            "max_control": "2",
+            "control_total_variation": "3",
+        }
+
+    proposed = [run("mc-0", 0.1), run("mc-1", 0.3), run("mc-2", 0.2), run("mc-3", 0.0, error="run failed: x")]
+    ablf = [run("mc-0", 0.2), run("mc-1", 0.2), run("mc-2", 0.4), run("mc-3", 0.1)]
+    table = paired_table({"proposed": proposed, "ablf": ablf})
+    line = next(line for line in table.splitlines() if line.startswith("| ablf"))
+    cells = [cell.strip() for cell in line.strip("|").split("|")]
+    assert cells[1] == "3"  # mc-3 failed for the proposed controller
+    assert cells[2] == "0.2 vs 0.2 (67 %)"  # medians of (0.2, 0.2, 0.4) and (0.1, 0.3, 0.2); lower on 2 of 3
+    assert paired_table({"ablf": ablf}) == ""

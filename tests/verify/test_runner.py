@@ -46,3 +46,12 @@ def test_the_manifest_names_what_differs():
     broken, _ = prepare("paper-tracking", "switching-off", runs=2)
     differences = manifest_differences(recorded, broken.manifest())
     assert differences[0] == '--campaign: "within-assumptions" in the folder, "switching-off" now'
+
+
+def test_only_a_guaranteed_reference_is_confirmed():
+    from safeadmit_drake.verify.runner import beyond_tolerance
+
+    crossing = {"error": "", "max_reference_constraint_value": "2e-5", "reference_tolerance": "1e-5"}
+    assert beyond_tolerance({**crossing, "controller": "proposed"})
+    assert not beyond_tolerance({**crossing, "controller": "invariance"})
+    assert not beyond_tolerance({**crossing, "controller": "proposed", "reference_tolerance": "3e-5"})
