@@ -36,8 +36,8 @@ from safeadmit_drake.verify.runner import (
     OBJECTIVES,
     CampaignSetup,
     Runner,
-    beyond_tolerance,
     confirmation,
+    crossings_to_confirm,
     falsify,
     objective_value,
     open_campaign,
@@ -168,8 +168,8 @@ def verify(
                 mc = _rows(folder, controller, "monte-carlo")
                 for objective in _objectives(controller):
                     falsify(setup, runner, controller, objective, falsify_evaluations, mc, setup.seed)
-        crossings = [row for row in folder.rows.values() if row["phase"] != "confirm-reference"]
-        runner.rows([confirmation(setup, row) for row in crossings if beyond_tolerance(row)], "confirm")
+        crossings = crossings_to_confirm(list(folder.rows.values()))
+        runner.rows([confirmation(setup, row) for row in crossings], "confirm")
         folder.finish()
         rows = [row for row in folder.rows.values() if row["phase"] != "confirm-reference"]
         refined = {

@@ -145,7 +145,7 @@ def evidence_table(items):
         searched = f"{_fmt(search['worst'])} ({search['evaluations']})" if search else "–"
         reference = "–"
         if item.reference_runs:
-            reference = f"{item.reference_violations} ({item.reference_confirmed} confirmed)"
+            reference = f"{item.reference_violations} ({item.reference_confirmed} stand)"
         lines.append(
             f"| {item.controller} | {item.runs} | {item.failed} | {item.violations} "
             f"| {_percent(item.upper_bound)} "
@@ -252,8 +252,10 @@ def write_report(path, heading, items, worst_cases, notes, paired=""):
     lines += [
         "Violations: max h > 0 (the arm leaves the box); reference violations: max h_ref, against the",
         "shrunken bound k_c − D̄, beyond the run's numerical tolerance (witness isolation window × the",
-        "reference's largest speed). The 95 % bounds are one-sided Clopper–Pearson; a failed run counts",
-        "as a violation in them.",
+        "reference's largest speed). A crossing stands unless the same sample, run with 100 times finer",
+        "accuracies, stays inside (the smallest 20 crossings per call are run so); only those that",
+        "stand count in the reference bound. The 95 % bounds are one-sided Clopper–Pearson; a failed",
+        "run counts as a violation in them.",
         "",
         "## Worst cases",
         "",

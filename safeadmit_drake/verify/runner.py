@@ -68,6 +68,10 @@ SIMULATION_FAILED = "run failed: "
 REFINEMENT = 0.01
 """A confirmation run's accuracies, as a fraction of the campaign's."""
 
+MAX_CONFIRMATIONS = 20
+"""Crossings confirmed per controller and call, the smallest first: a crossing no refined run has
+cleared counts as a violation, so a campaign that breaks an assumption need not confirm them all."""
+
 SEARCH_STREAMS = 2**40
 """The random streams of a search are ``(seed, SEARCH_STREAMS + k)``, apart from every Monte
 Carlo sample's ``(seed, index)``."""
@@ -356,6 +360,25 @@ def beyond_tolerance(row):
         return False
     value = _number(row.get("max_reference_constraint_value")) if not row.get("error") else None
     return value is not None and value > (_number(row.get("reference_tolerance")) or 0.0)
+
+
+def crossings_to_confirm(rows, limit=MAX_CONFIRMATIONS):
+    """The rows whose crossing a refined run should check: per controller, the ``limit`` smallest.
+
+    Rows of confirmation runs are left out.
+    """
+    chosen = []
+    for controller in dict.fromkeys(row["controller"] for row in rows):
+        crossing = [
+            row
+            for row in rows
+            if row["controller"] == controller
+            and row["phase"] != "confirm-reference"
+            and beyond_tolerance(row)
+        ]
+        crossing.sort(key=lambda row: _number(row["max_reference_constraint_value"]))
+        chosen += crossing[:limit]
+    return chosen
 
 
 def confirmation(setup, row):

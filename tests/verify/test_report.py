@@ -58,7 +58,7 @@ def test_a_crossing_without_its_confirmation_counts_as_confirmed():
 def test_the_table_shows_each_count():
     table = evidence_table([evidence("proposed", ROWS, {})])
     assert "| proposed | 6 | 1 | 1 |" in table
-    assert "2 (2 confirmed)" in table
+    assert "2 (2 stand)" in table
 
 
 def test_a_controller_without_a_guaranteed_reference_has_no_reference_bound():

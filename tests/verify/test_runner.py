@@ -55,3 +55,23 @@ def test_only_a_guaranteed_reference_is_confirmed():
     assert beyond_tolerance({**crossing, "controller": "proposed"})
     assert not beyond_tolerance({**crossing, "controller": "invariance"})
     assert not beyond_tolerance({**crossing, "controller": "proposed", "reference_tolerance": "3e-5"})
+
+
+def test_the_smallest_crossings_are_confirmed_first_up_to_the_limit():
+    from safeadmit_drake.verify.runner import crossings_to_confirm
+
+    def crossing(sample, value, controller="proposed", phase="monte-carlo"):
+        return {
+            "sample": sample,
+            "controller": controller,
+            "phase": phase,
+            "error": "",
+            "max_reference_constraint_value": str(value),
+            "reference_tolerance": "1e-5",
+        }
+
+    rows = [crossing(f"mc-{k}", 1e-5 * (10 - k)) for k in range(8)]
+    rows += [crossing("mc-x", 1e-3, phase="confirm-reference"), crossing("mc-y", 1e-3, controller="ablf")]
+    rows.append(crossing("mc-z", 5e-6))  # inside its tolerance
+    chosen = crossings_to_confirm(rows, limit=3)
+    assert [row["sample"] for row in chosen] == ["mc-7", "mc-6", "mc-5"]
