@@ -72,7 +72,7 @@ class DisturbanceFamily:
 
     amplitude: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.0, 1.0))
     noise_share: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.0, 0.5))
-    frequency: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(5.0, 60.0))
+    frequency: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.5, 60.0))
     start: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.0, 0.6))
     length: typing.Optional[Range] = dataclasses.field(default_factory=lambda: Range(0.2, 0.4))
 

@@ -1,11 +1,12 @@
-# Broken assumption: the disturbance above D (3 to 10 D).
-description: "the disturbance above D (3 to 10 D)."
+# Broken assumption: the disturbance above D (3 to 10 D), slow enough (0.5 to 10 rad/s) that the
+# admittance passes it.
+description: "the disturbance above D: 3 to 10 D at 0.5 to 10 rad/s."
 horizon: 10.0
 force: {bumps: 2, peak: {low: 0.5, high: 1.0}, half_width: {low: 0.4, high: 1.2}, hold: {low: 1.0, high: 4.0}, rate_bound: 4.0}
 disturbance:
   amplitude: {low: 3.0, high: 10.0}
   noise_share: {low: 0.0, high: 0.5}
-  frequency: {low: 5.0, high: 60.0}
+  frequency: {low: 0.5, high: 10.0}
   start: {low: 0.0, high: 0.6}
   length: {low: 0.2, high: 0.4}
 bound:

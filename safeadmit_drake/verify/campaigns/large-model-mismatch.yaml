@@ -5,7 +5,7 @@ force: {bumps: 2, peak: {low: 0.5, high: 1.0}, half_width: {low: 0.4, high: 1.2}
 disturbance:
   amplitude: {low: 0.0, high: 0.9}
   noise_share: {low: 0.0, high: 0.5}
-  frequency: {low: 5.0, high: 60.0}
+  frequency: {low: 0.5, high: 60.0}
   start: {low: 0.0, high: 0.6}
   length: {low: 0.2, high: 0.4}
 bound:
