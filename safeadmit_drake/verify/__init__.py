@@ -213,6 +213,7 @@ def verify(
             worst_cases,
             notes,
             paired_table(monte_carlo),
+            paired_table(monte_carlo, switched_only=True),
         )
     return VerifyOutcome(items, worst_cases, runner.computed, elapsed, report)
 

@@ -161,16 +161,21 @@ PAIRED_METRICS = ("ise", "iae", "itse", "itae", "rms_control", "max_control", "c
 """The figures :func:`paired_table` compares sample by sample."""
 
 
-def paired_table(rows_by_controller, reference="proposed"):
+def paired_table(rows_by_controller, reference="proposed", switched_only=False):
     """Each controller against ``reference`` on the Monte Carlo samples both completed.
 
     Per figure: the median over the shared samples of each controller, and
     the share of those samples on which ``reference`` has the lower value.
-    Empty without ``reference`` or another controller.
+    ``switched_only`` keeps the samples on which ``reference`` switched mode
+    (its constraint was active). Empty without ``reference`` or another controller.
     """
     if reference not in rows_by_controller or len(rows_by_controller) < 2:
         return ""
-    own = {row["sample"]: row for row in rows_by_controller[reference] if not row.get("error")}
+    own = {
+        row["sample"]: row
+        for row in rows_by_controller[reference]
+        if not row.get("error") and (not switched_only or int(float(row.get("mode_switches") or 0)) > 0)
+    }
     lines = [
         f"| controller | shared samples | {' | '.join(PAIRED_METRICS)} |",
         "|---" * (len(PAIRED_METRICS) + 2) + "|",
@@ -243,10 +248,11 @@ def plot_worst(result, scenario, title, path):
     plt.close(fig)
 
 
-def write_report(path, heading, items, worst_cases, notes, paired=""):
+def write_report(path, heading, items, worst_cases, notes, paired="", paired_switched=""):
     """``verification.md``: the table, each worst case with its replay, and ``notes`` (lines).
 
-    ``paired`` is a :func:`paired_table`.
+    ``paired`` and ``paired_switched`` are :func:`paired_table` over every
+    shared sample and over those on which the proposed controller switched.
     """
     lines = [f"# {heading}", "", evidence_table(items), ""]
     lines += [
@@ -278,6 +284,13 @@ def write_report(path, heading, items, worst_cases, notes, paired=""):
             "controller's value is lower.",
             "",
             paired,
+        ]
+    if paired_switched:
+        lines += [
+            "",
+            "The same on the samples where the proposed controller switched (its constraint active):",
+            "",
+            paired_switched,
         ]
     lines += [
         "",

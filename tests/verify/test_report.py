@@ -93,3 +93,7 @@ def test_paired_comparison_uses_the_samples_both_completed():
     assert cells[1] == "3"  # mc-3 failed for the proposed controller
     assert cells[2] == "0.2 vs 0.2 (67 %)"  # medians of (0.2, 0.2, 0.4) and (0.1, 0.3, 0.2); lower on 2 of 3
     assert paired_table({"ablf": ablf}) == ""
+    proposed[0]["mode_switches"] = "4"  # only mc-0 had the constraint active
+    switched = paired_table({"proposed": proposed, "ablf": ablf}, switched_only=True)
+    line = next(line for line in switched.splitlines() if line.startswith("| ablf"))
+    assert [cell.strip() for cell in line.strip("|").split("|")][1:3] == ["1", "0.2 vs 0.1 (100 %)"]
