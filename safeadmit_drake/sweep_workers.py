@@ -176,6 +176,12 @@ class WorkerPool(concurrent.futures.ProcessPoolExecutor):
         for process in _running_after(processes, TERMINATE_GRACE_S):
             process.kill()
         _running_after(processes, TERMINATE_GRACE_S)
+        # Let the pool's management thread see its workers gone and close its wakeup pipe now:
+        # left running, it races the interpreter's exit hook, which then writes to a closed pipe
+        # ("Exception ignored ... Bad file descriptor" on stderr).
+        manager = getattr(self, "_executor_manager_thread", None)
+        if manager is not None:
+            manager.join(TERMINATE_GRACE_S)
 
 
 def _running_after(processes, timeout):
