@@ -195,11 +195,7 @@ def _sweep(args):
     base = load_scenario(args.scenario, args.config, args.overrides, args.duration)
     controllers = args.controllers or base.controllers
     _check_controllers(base, controllers)
-    if args.scheduler and args.workers is not None:
-        raise ScenarioError("--workers", "counts local processes; leave it out with --scheduler")
-    if args.workers is not None:
-        sweep_workers.check_workers(args.workers)
-    sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
+    _check_executor_options(args)
     points = sweep.grid_points(args.scenario, grid, controllers, args.overrides, args.config, args.duration)
     sweep.validate_points(points)
     if args.scheduler:
@@ -240,13 +236,8 @@ def _verify(args):
     from safeadmit_drake.verify.report import evidence_table
 
     controllers = args.controllers.split(",") if args.controllers else None
-    if args.scheduler and args.workers is not None:
-        raise ScenarioError("--workers", "counts local processes; leave it out with --scheduler")
-    workers = 1
-    if not args.scheduler:
-        asked = args.workers if args.workers is not None else os.cpu_count() or 1
-        workers = sweep_workers.check_workers(asked)
-    sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
+    _check_executor_options(args)
+    workers = 1 if args.scheduler else args.workers or os.cpu_count() or 1
     setup, controllers = verify.prepare(
         args.scenario,
         args.campaign,
@@ -319,6 +310,17 @@ class _Progress:
             self.bar.close()
             self.bar = None
             self.label = None
+
+
+def _check_executor_options(args):
+    """``--workers`` (1 … cores, not with ``--scheduler``) and ``--scheduler-timeout``, naming the option."""
+    from safeadmit_drake import sweep_workers
+
+    if args.scheduler and args.workers is not None:
+        raise ScenarioError("--workers", "counts local processes; leave it out with --scheduler")
+    if args.workers is not None:
+        sweep_workers.check_workers(args.workers)
+    sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
 
 
 def _check_controllers(scenario, controllers):

@@ -36,6 +36,7 @@ from safeadmit_drake.verify.runner import (
     OBJECTIVES,
     CampaignSetup,
     Runner,
+    cell_number,
     confirmation,
     crossings_to_confirm,
     falsify,
@@ -178,11 +179,15 @@ def verify(
             if row["phase"] == "confirm-reference"
         }
         worst_cases = _worst_cases(setup, out, rows, refined)
+        monte_carlo = {
+            controller: [r for r in rows if r["controller"] == controller and r["phase"] == "monte-carlo"]
+            for controller in dict.fromkeys(row["controller"] for row in rows)
+        }
         items = []
-        for controller in dict.fromkeys(row["controller"] for row in rows):
+        for controller, controller_rows in monte_carlo.items():
             item = evidence(
                 controller,
-                [r for r in rows if r["controller"] == controller and r["phase"] == "monte-carlo"],
+                controller_rows,
                 {sample: row for sample, row in refined.items() if row["controller"] == controller},
                 guaranteed=controller in GUARANTEED_REFERENCE,
             )
@@ -197,10 +202,6 @@ def verify(
                         "worst": max(values, default=math.nan),
                     }
             items.append(item)
-        monte_carlo = {
-            c.controller: [r for r in rows if r["controller"] == c.controller and r["phase"] == "monte-carlo"]
-            for c in items
-        }
         plot_margins(monte_carlo, out / "margins.png")
         elapsed = time.perf_counter() - started
         _log_call(out, setup, controllers, runs, falsify_evaluations, runner.computed, elapsed)
@@ -257,20 +258,16 @@ def _worst_cases(setup, out, rows, refined):
                     "controller": controller,
                     "objective": objective,
                     "phase": row["phase"],
-                    "max_h": _float(row.get("max_constraint_value")),
-                    "max_h_ref": _float(row.get("max_reference_constraint_value")),
+                    "max_h": cell_number(row.get("max_constraint_value")),
+                    "max_h_ref": cell_number(row.get("max_reference_constraint_value")),
                     "recorded": value,
                     "replayed": replayed,
-                    "tolerance": _float(row.get("reference_tolerance")),
-                    "refined": _float(refined.get(row["sample"], {}).get(OBJECTIVES[objective])),
+                    "tolerance": cell_number(row.get("reference_tolerance")),
+                    "refined": cell_number(refined.get(row["sample"], {}).get(OBJECTIVES[objective])),
                     "command": command,
                 }
             )
     return cases
-
-
-def _float(value):
-    return None if value in (None, "") else float(value)
 
 
 def _log_call(out, setup, controllers, runs, falsify_evaluations, computed, elapsed):

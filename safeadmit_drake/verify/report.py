@@ -10,15 +10,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from safeadmit_drake.results_folder import atomic_path, atomic_write_text  # noqa: E402
+from safeadmit_drake.verify.runner import cell_number, crosses_beyond_tolerance  # noqa: E402
 from safeadmit_drake.verify.statistics import clopper_pearson_upper  # noqa: E402
 
 CONFIDENCE = 0.95
-
-
-def _number(value):
-    if value is None or value == "":
-        return None
-    return float(value)
 
 
 @dataclasses.dataclass
@@ -60,11 +55,6 @@ class ControllerEvidence:
         return clopper_pearson_upper(self.reference_confirmed + self.failed, self.reference_runs, CONFIDENCE)
 
 
-def _beyond(row):
-    value = _number(row.get("max_reference_constraint_value")) if not row.get("error") else None
-    return value is not None and value > (_number(row.get("reference_tolerance")) or 0.0)
-
-
 def failure_kind(error):
     """The kind of a failed run's error, without its numbers: ``LinAlgError: singular configuration``."""
     text = error.removeprefix("run failed: ")
@@ -81,21 +71,23 @@ def evidence(controller, rows, refined=None, guaranteed=True):
     """
     refined = refined or {}
     completed = [row for row in rows if not row.get("error")]
-    h = [_number(row.get("max_constraint_value")) for row in completed]
+    h = [cell_number(row.get("max_constraint_value")) for row in completed]
     with_reference = [
         row
         for row in completed
-        if guaranteed and _number(row.get("max_reference_constraint_value")) is not None
+        if guaranteed and cell_number(row.get("max_reference_constraint_value")) is not None
     ]
-    h_ref = [_number(row["max_reference_constraint_value"]) for row in with_reference]
+    h_ref = [cell_number(row["max_reference_constraint_value"]) for row in with_reference]
     excess = [
-        _number(row["max_reference_constraint_value"]) - (_number(row.get("reference_tolerance")) or 0.0)
+        cell_number(row["max_reference_constraint_value"])
+        - (cell_number(row.get("reference_tolerance")) or 0.0)
         for row in with_reference
     ]
     ratios = [
-        _number(row["max_tracking_deviation"]) / _number(row["reference_envelope"])
+        cell_number(row["max_tracking_deviation"]) / cell_number(row["reference_envelope"])
         for row in with_reference
-        if _number(row.get("max_tracking_deviation")) is not None and _number(row.get("reference_envelope"))
+        if cell_number(row.get("max_tracking_deviation")) is not None
+        and cell_number(row.get("reference_envelope"))
     ]
     return ControllerEvidence(
         controller=controller,
@@ -104,11 +96,11 @@ def evidence(controller, rows, refined=None, guaranteed=True):
         violations=sum(value > 0 for value in h),
         reference_violations=sum(value > 0 for value in excess),
         reference_confirmed=sum(
-            _beyond(row)
+            crosses_beyond_tolerance(row)
             and (
                 row["sample"] not in refined
                 or refined[row["sample"]].get("error")
-                or _beyond(refined[row["sample"]])
+                or crosses_beyond_tolerance(refined[row["sample"]])
             )
             for row in with_reference
         ),
@@ -118,7 +110,7 @@ def evidence(controller, rows, refined=None, guaranteed=True):
         worst_reference_excess=max(excess) if excess else math.nan,
         envelope_exceeded=sum(ratio > 1.0 for ratio in ratios),
         worst_deviation_over_envelope=max(ratios) if ratios else math.nan,
-        run_time_s=sum(_number(row.get("wall_time_s")) or 0.0 for row in completed),
+        run_time_s=sum(cell_number(row.get("wall_time_s")) or 0.0 for row in completed),
     )
 
 
@@ -188,8 +180,8 @@ def paired_table(rows_by_controller, reference="proposed", switched_only=False):
             continue
         cells = []
         for name in PAIRED_METRICS:
-            mine = np.array([_number(a.get(name)) for a, _ in shared], dtype=float)
-            theirs = np.array([_number(b.get(name)) for _, b in shared], dtype=float)
+            mine = np.array([cell_number(a.get(name)) for a, _ in shared], dtype=float)
+            theirs = np.array([cell_number(b.get(name)) for _, b in shared], dtype=float)
             lower = float(np.mean(mine < theirs))
             cells.append(
                 f"{_fmt(float(np.median(theirs)))} vs {_fmt(float(np.median(mine)))} ({100 * lower:.0f} %)"
@@ -202,7 +194,7 @@ def plot_margins(rows_by_controller, path):
     """The distribution of each controller's max h over the Monte Carlo runs."""
     fig, ax = plt.subplots(figsize=(7, 3.6))
     for controller, rows in rows_by_controller.items():
-        values = [_number(row.get("max_constraint_value")) for row in rows if not row.get("error")]
+        values = [cell_number(row.get("max_constraint_value")) for row in rows if not row.get("error")]
         if values:
             ax.hist(values, bins=40, histtype="step", linewidth=1.5, label=f"{controller} ({len(values)})")
     ax.axvline(0.0, color="k", linewidth=1)

@@ -262,7 +262,7 @@ class Runner:
                         self.folder.append(row)
                         self.computed += 1
                         done += 1
-                        violations += _number(row.get("max_constraint_value"), -math.inf) > 0
+                        violations += cell_number(row.get("max_constraint_value"), -math.inf) > 0
                         if self.progress:
                             self.progress(done, len(pending), violations, label)
                 finally:
@@ -285,7 +285,7 @@ class Runner:
             atomic_write_text(path, run.config_text)
 
 
-def _number(value, default=None):
+def cell_number(value, default=None):
     """A CSV cell or a metric as a float; ``default`` when empty."""
     if value is None or value == "":
         return default
@@ -296,7 +296,7 @@ def objective_value(row, objective):
     """The value a search maximizes for one row; None for a failed run."""
     if row.get("error"):
         return None
-    return _number(row.get(OBJECTIVES[objective]))
+    return cell_number(row.get(OBJECTIVES[objective]))
 
 
 def falsify(setup, runner, controller, objective, evaluations, monte_carlo_rows, seed, population=15):
@@ -354,12 +354,15 @@ def falsify(setup, runner, controller, objective, evaluations, monte_carlo_rows,
     return searched
 
 
+def crosses_beyond_tolerance(row):
+    """Whether a completed row's reference crossed its bound by more than its tolerance."""
+    value = cell_number(row.get("max_reference_constraint_value")) if not row.get("error") else None
+    return value is not None and value > (cell_number(row.get("reference_tolerance")) or 0.0)
+
+
 def beyond_tolerance(row):
     """Whether a completed row's guaranteed reference crossed its bound by more than its tolerance."""
-    if row["controller"] not in GUARANTEED_REFERENCE:
-        return False
-    value = _number(row.get("max_reference_constraint_value")) if not row.get("error") else None
-    return value is not None and value > (_number(row.get("reference_tolerance")) or 0.0)
+    return row["controller"] in GUARANTEED_REFERENCE and crosses_beyond_tolerance(row)
 
 
 def crossings_to_confirm(rows, limit=MAX_CONFIRMATIONS):
@@ -376,7 +379,7 @@ def crossings_to_confirm(rows, limit=MAX_CONFIRMATIONS):
             and row["phase"] != "confirm-reference"
             and beyond_tolerance(row)
         ]
-        crossing.sort(key=lambda row: _number(row["max_reference_constraint_value"]))
+        crossing.sort(key=lambda row: cell_number(row["max_reference_constraint_value"]))
         chosen += crossing[:limit]
     return chosen
 
