@@ -21,6 +21,7 @@ has no worker.
 """
 
 import concurrent.futures
+import concurrent.futures.process
 import contextlib
 import ctypes
 import multiprocessing
@@ -176,12 +177,15 @@ class WorkerPool(concurrent.futures.ProcessPoolExecutor):
         for process in _running_after(processes, TERMINATE_GRACE_S):
             process.kill()
         _running_after(processes, TERMINATE_GRACE_S)
-        # Let the pool's management thread see its workers gone and close its wakeup pipe now:
-        # left running, it races the interpreter's exit hook, which then writes to a closed pipe
-        # ("Exception ignored ... Bad file descriptor" on stderr).
+        # Let the pool's management thread see its workers gone and end now, then drop it from
+        # the interpreter's exit hook (private ``_threads_wakeups``): the hook would write to the
+        # thread's wakeup pipe, which the thread closes as it ends ("Exception ignored ... Bad
+        # file descriptor" on stderr).
         manager = getattr(self, "_executor_manager_thread", None)
         if manager is not None:
             manager.join(TERMINATE_GRACE_S)
+            if not manager.is_alive():
+                concurrent.futures.process._threads_wakeups.pop(manager, None)
 
 
 def _running_after(processes, timeout):
