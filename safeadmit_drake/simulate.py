@@ -19,6 +19,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
+from safeadmit_drake.witness_bracket import WitnessBracket
 
 PIECEWISE_CONSTANT_SIGNALS = frozenset({"mode", "clip_count"})
 """Signals resampled by their last value rather than linearly."""
@@ -107,7 +108,8 @@ def simulate(scenario, controller="proposed", meshcat=None):
     context.SetAccuracy(scenario.witness_accuracy or scenario.simulator.accuracy)
     if handles.view is not None:
         handles.view.start_recording()
-    guard = _RunGuard(diagram, scenario.max_steps, handles.update_timer)
+    bracket = WitnessBracket(simulator.get_integrator())
+    guard = _RunGuard(diagram, scenario.max_steps, handles.update_timer, bracket)
     simulator.set_monitor(guard)
     failure = None
     start = time.perf_counter()
@@ -161,13 +163,16 @@ def simulate(scenario, controller="proposed", meshcat=None):
 class _RunGuard:
     """Simulator monitor: stop a run whose state turns non-finite or that exceeds ``max_steps``.
 
-    ``update_timer``, when given, is called with the root context at every call.
+    ``update_timer``, when given, is called with the root context at every
+    call, and ``bracket`` (a :class:`~safeadmit_drake.witness_bracket.WitnessBracket`)
+    with its time.
     """
 
-    def __init__(self, diagram, max_steps, update_timer=None):
+    def __init__(self, diagram, max_steps, update_timer=None, bracket=None):
         self._diagram = diagram
         self._max_steps = max_steps
         self._update_timer = update_timer
+        self._bracket = bracket
         self._calls = 0
         self.failure = None
 
@@ -175,6 +180,8 @@ class _RunGuard:
         self._calls += 1  # once at Initialize, then once per step
         if self._update_timer is not None:
             self._update_timer(root_context)
+        if self._bracket is not None:
+            self._bracket(root_context.get_time())
         if self._calls > self._max_steps + 1:
             self.failure = RunFailure(
                 root_context.get_time(),
