@@ -95,6 +95,7 @@ class TaskSpaceModel:
         self.world = plant.world_frame()
         self.axes = np.asarray(axes, dtype=int)
         self._origin = np.zeros(3)
+        self._last = (None, None)
         self.num_positions = plant.num_positions()
         self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
         self.redundant = plant.num_velocities() > len(self.axes)
@@ -121,7 +122,18 @@ class TaskSpaceModel:
                 self._reference_rotation = self.orientation(nominal_posture).matrix()
 
     def evaluate(self, x):
-        """All task-space terms at plant state ``x = [q; v]``."""
+        """All task-space terms at plant state ``x = [q; v]``.
+
+        The terms of the last state asked for are kept, so a state evaluated
+        again (an integrator step retried from its start, a witness
+        isolation integrating again from the same state) costs no
+        kinematics. The private context's parameters never change once the
+        model is built, so the terms are a function of ``x`` alone.
+        """
+        key = x.tobytes()
+        last_key, last = self._last
+        if key == last_key:
+            return last
         plant, ctx, frame, world, origin, axes = (
             self.plant, self.context, self.frame, self.world, self._origin, self.axes
         )
@@ -158,6 +170,7 @@ class TaskSpaceModel:
                     J_w, bias_w, error, self.posture_stiffness, self.posture_damping, v
                 )
             state.posture_acceleration = posture
+        self._last = (key, state)
         return state
 
     def orientation(self, q):

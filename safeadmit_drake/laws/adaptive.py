@@ -54,13 +54,13 @@ def active_gain(estimates, mode):
 
 def _active_rows(mode):
     """Index ``(p_i - 1, i)`` of each axis's row in the stacked ``[K_1, K_2]``."""
-    return _rows_of_modes(tuple(int(p) for p in mode))
+    return _rows_of_modes(tuple(mode.tolist() if isinstance(mode, np.ndarray) else mode))
 
 
 @functools.cache
 def _rows_of_modes(modes):
     """:func:`_active_rows` of a tuple of modes (there are ``2^m`` of them)."""
-    return np.array(modes) - 1, np.arange(len(modes))
+    return np.array([int(p) for p in modes]) - 1, np.arange(len(modes))
 
 
 def per_axis_lyapunov(P_axis, m):
