@@ -281,3 +281,18 @@ def test_redundant_singular_configuration_raises():
         np.linalg.LinAlgError, match="singular configuration: smallest singular value of J is"
     ):
         TaskSpaceModel.computed_torque(state, np.ones(2), np.zeros(2))
+
+
+def test_a_state_evaluated_again_returns_its_kept_terms_and_a_new_state_its_own():
+    model = TaskSpaceModel(TWO_LINK.make_plant())
+    x1, x2 = np.array([0.3, 1.2, 0.4, -0.7]), np.array([0.5, 1.0, -0.1, 0.2])
+    first = model.evaluate(x1)
+    assert model.evaluate(x1.copy()) is first  # equal values, another array: still kept
+    second = model.evaluate(x2)
+    fresh = TaskSpaceModel(TWO_LINK.make_plant()).evaluate(x2)
+    np.testing.assert_array_equal(second.position, fresh.position)
+    np.testing.assert_array_equal(second.mass_matrix, fresh.mass_matrix)
+    again = model.evaluate(x1)
+    assert again is not first
+    np.testing.assert_array_equal(again.jacobian, first.jacobian)
+    np.testing.assert_array_equal(again.bias_force, first.bias_force)
