@@ -19,7 +19,8 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
-from safeadmit_drake.witness_bracket import WitnessBracket
+from safeadmit_drake.metrics import witness_window
+from safeadmit_drake.witness_steps import WitnessStepControl
 
 PIECEWISE_CONSTANT_SIGNALS = frozenset({"mode", "clip_count"})
 """Signals resampled by their last value rather than linearly."""
@@ -90,8 +91,10 @@ def simulate(scenario, controller="proposed", meshcat=None):
     The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``).
     The context accuracy, which sets Drake's witness isolation window to
     ``0.01 × accuracy`` seconds, is ``scenario.witness_accuracy``, or the
-    integrator's accuracy when that is null. With a ``meshcat``, the arm and
-    its safe box are drawn in it while the run goes, and the run is
+    integrator's accuracy when that is null. Between steps a
+    :class:`~safeadmit_drake.witness_steps.WitnessStepControl` sizes the
+    integrator's steps around the reference's witness crossings. With a
+    ``meshcat``, the arm and its safe box are drawn in it while the run goes, and the run is
     published to it as an animation
     (:func:`safeadmit_drake.visualization.save_static_html` saves it).
 
@@ -108,8 +111,9 @@ def simulate(scenario, controller="proposed", meshcat=None):
     context.SetAccuracy(scenario.witness_accuracy or scenario.simulator.accuracy)
     if handles.view is not None:
         handles.view.start_recording()
-    bracket = WitnessBracket(simulator.get_integrator())
-    guard = _RunGuard(diagram, scenario.max_steps, handles.update_timer, bracket)
+    integrator = simulator.get_integrator()
+    steps = WitnessStepControl(integrator, witness_window(scenario), _witness_distances(handles))
+    guard = _RunGuard(diagram, scenario.max_steps, handles.update_timer, steps)
     simulator.set_monitor(guard)
     failure = None
     start = time.perf_counter()
@@ -164,15 +168,15 @@ class _RunGuard:
     """Simulator monitor: stop a run whose state turns non-finite or that exceeds ``max_steps``.
 
     ``update_timer``, when given, is called with the root context at every
-    call, and ``bracket`` (a :class:`~safeadmit_drake.witness_bracket.WitnessBracket`)
-    with its time.
+    call, and so is ``step_control`` (a
+    :class:`~safeadmit_drake.witness_steps.WitnessStepControl`).
     """
 
-    def __init__(self, diagram, max_steps, update_timer=None, bracket=None):
+    def __init__(self, diagram, max_steps, update_timer=None, step_control=None):
         self._diagram = diagram
         self._max_steps = max_steps
         self._update_timer = update_timer
-        self._bracket = bracket
+        self._step_control = step_control
         self._calls = 0
         self.failure = None
 
@@ -180,8 +184,8 @@ class _RunGuard:
         self._calls += 1  # once at Initialize, then once per step
         if self._update_timer is not None:
             self._update_timer(root_context)
-        if self._bracket is not None:
-            self._bracket(root_context.get_time())
+        if self._step_control is not None:
+            self._step_control(root_context)
         if self._calls > self._max_steps + 1:
             self.failure = RunFailure(
                 root_context.get_time(),
@@ -194,6 +198,14 @@ class _RunGuard:
         else:
             return EventStatus.Succeeded()
         return EventStatus.ReachedTermination(self._diagram, self.failure.reason)
+
+
+def _witness_distances(handles):
+    """``root_context -> {witness: distance}`` of the controller's reference, if it has witnesses."""
+    reference = handles.controller.reference
+    if not hasattr(reference, "witness_distances"):
+        return None
+    return lambda root_context: reference.witness_distances(reference.GetMyContextFromRoot(root_context))
 
 
 def _non_finite_signal(step_time, step_signals):

@@ -185,6 +185,23 @@ class SwitchedReferenceModel(LeafSystem):
         """``Φ_max`` of axis ``i`` (may be ``+inf``)."""
         return axis_invariance_value(*self.axis_terms(context, i))
 
+    def witness_distances(self, context):
+        """Each active witness's distance from triggering, keyed by ``(axis, mode)``.
+
+        ``-g`` in mode 1 (its witness triggers as the guard rises through
+        zero), ``g`` in mode 2 (as it falls to zero); positive before the
+        crossing. Empty when the law never switches.
+        """
+        if not self._witnesses:
+            return {}
+        modes = context.get_discrete_state(0).get_value().tolist()
+        distances = {}
+        for i, p in enumerate(modes):
+            mode = int(p)
+            guard = self._guard(context, i, mode)
+            distances[(i, mode)] = -guard if mode == 1 else guard
+        return distances
+
     def _guard(self, context, i, mode):
         """The switching law's guard of axis ``i`` in ``mode``, capped for the witness."""
         return min(self._law.guard(mode, *self.axis_terms(context, i)), _GUARD_CAP)

@@ -73,6 +73,30 @@ def test_one_witness_per_axis_for_the_active_mode(law, count):
     assert len(model.GetWitnessFunctions(model.CreateDefaultContext())) == count
 
 
+@pytest.mark.parametrize("mode", [[1.0, 1.0], [2.0, 1.0]])
+def test_witness_distances_are_positive_before_each_active_guard_triggers(mode):
+    model = _model()
+    context = model.CreateDefaultContext()
+    context.SetTime(3.0)
+    context.SetContinuousState([0.12, 0.05, 0.2, -0.1])
+    context.SetDiscreteState(0, mode)
+    model.GetInputPort("interaction_force").FixValue(context, [2.0, 0.0])
+    phi = model.GetOutputPort("invariance_value").Eval(context)
+    distances = model.witness_distances(context)
+    assert sorted(distances) == [(0, int(mode[0])), (1, int(mode[1]))]
+    for i, p in enumerate(mode):
+        # Mode 1 leaves as Φ rises through 0; mode 2 returns as Φ + ε falls through 0.
+        expected = -phi[i] if p == 1.0 else phi[i] + 1e-3
+        assert distances[(i, int(p))] == pytest.approx(expected)
+
+
+def test_no_witness_distances_without_switching():
+    model = _model("off")
+    context = model.CreateDefaultContext()
+    model.GetInputPort("interaction_force").FixValue(context, [2.0, 0.0])
+    assert model.witness_distances(context) == {}
+
+
 def _simulate(law, force=(2.0, 0.0), duration=6.0, epsilon=1e-3):
     builder = DiagramBuilder()
     model = builder.AddSystem(_model(law, epsilon))
