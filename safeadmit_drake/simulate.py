@@ -193,7 +193,7 @@ class _RunGuard:
                 "or make the scenario less stiff",
                 field="max_steps",
             )
-        elif not np.all(np.isfinite(root_context.get_continuous_state_vector().CopyToVector())):
+        elif not np.isfinite(root_context.get_continuous_state_vector().CopyToVector()).all():
             self.failure = RunFailure(root_context.get_time(), "the continuous state became non-finite")
         else:
             return EventStatus.Succeeded()

@@ -33,10 +33,9 @@ def switched_gain_rates(adaptation, e_a, E, mode):
     ndarray, shape (2, m, 2m)
         The rates of ``K_1`` and ``K_2``, zero on the inactive rows.
     """
-    rate = (adaptation @ -e_a)[:, None] * E
-    rates = np.zeros((2,) + rate.shape)
-    rates[_active_rows(mode)] = rate
-    return rates
+    rates = np.zeros(2 * adaptation.size)
+    rates[active_entries(mode)] = np.outer(adaptation @ -e_a, E).ravel()
+    return rates.reshape((2,) + adaptation.shape)
 
 
 def active_gain(estimates, mode):
@@ -50,6 +49,23 @@ def active_gain(estimates, mode):
         Mode ``p_i ∈ {1, 2}`` of each axis.
     """
     return estimates[_active_rows(mode)]
+
+
+def active_entries(mode):
+    """Flat indices of the applied gain (:func:`active_gain`) in the row-major ``[K_1, K_2]``.
+
+    Row ``i`` of the applied gain is row ``i`` of ``K_{p_i}``: the ``2m``
+    entries from ``(p_i - 1) m 2m + i 2m`` on.
+    """
+    return _entries_of_modes(tuple(mode.tolist() if isinstance(mode, np.ndarray) else mode))
+
+
+@functools.cache
+def _entries_of_modes(modes):
+    """:func:`active_entries` of a tuple of modes."""
+    m = len(modes)
+    n = 2 * m
+    return np.concatenate([(int(p) - 1) * m * n + i * n + np.arange(n) for i, p in enumerate(modes)])
 
 
 def _active_rows(mode):

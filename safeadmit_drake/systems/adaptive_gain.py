@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix, switched_gain_rates
+from safeadmit_drake.laws.adaptive import active_entries, adaptation_matrix, switched_gain_rates
 
 GAIN_INITIALIZATIONS = ("nominal", "zero")
 
@@ -56,7 +56,8 @@ class AdaptiveGain(LeafSystem):
         return context.get_continuous_state_vector().CopyToVector().reshape(self._shape)
 
     def _calc_gain(self, context, output):
-        output.SetFromVector(active_gain(self.estimates(context), self._mode.Eval(context)).ravel())
+        K = context.get_continuous_state_vector().CopyToVector()
+        output.SetFromVector(K[active_entries(self._mode.Eval(context))])
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         E = self._E.Eval(context)

@@ -195,16 +195,25 @@ class SwitchedReferenceModel(LeafSystem):
         if not self._witnesses:
             return {}
         modes = context.get_discrete_state(0).get_value().tolist()
+        x = context.get_continuous_state_vector().CopyToVector().tolist()
+        force = self._force.Eval(context).tolist()
+        t, m = context.get_time(), self._m
         distances = {}
         for i, p in enumerate(modes):
             mode = int(p)
-            guard = self._guard(context, i, mode)
+            guard = self._axis_guard(mode, t, i, x[i], x[m + i], force[i])
             distances[(i, mode)] = -guard if mode == 1 else guard
         return distances
 
     def _guard(self, context, i, mode):
         """The switching law's guard of axis ``i`` in ``mode``, capped for the witness."""
-        return min(self._law.guard(mode, *self.axis_terms(context, i)), _GUARD_CAP)
+        x = context.get_continuous_state_vector()
+        force = self._force.Eval(context)[i]
+        return self._axis_guard(mode, context.get_time(), i, x[i], x[self._m + i], force)
+
+    def _axis_guard(self, mode, t, i, e_r, e_r_dot, force):
+        """:meth:`_guard` from axis ``i``'s reference error, its rate and ``f_ext,i`` at ``t``."""
+        return min(self._law.guard(mode, *self._box.axis_terms(t, i, e_r, e_r_dot, force)), _GUARD_CAP)
 
     def _initialize_mode(self, context, state):
         """Start each axis in the mode its switching law asks for at t = 0."""
