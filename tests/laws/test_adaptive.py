@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from safeadmit_drake.laws.adaptive import (
+    active_entries,
     active_gain,
     adaptation_matrix,
     per_axis_lyapunov,
@@ -71,3 +72,13 @@ def test_only_the_active_rows_integrate(mode):
         np.testing.assert_array_equal(rates[1 - active, i], 0.0)
     # The rows that adapt are the rows the applied gain takes.
     np.testing.assert_array_equal(active_gain(rates, mode), law)
+
+
+@pytest.mark.parametrize("m", [1, 2, 3])
+def test_active_entries_pick_the_applied_gain_from_the_flat_estimates(m):
+    import itertools
+
+    estimates = np.arange(2 * m * 2 * m, dtype=float).reshape(2, m, 2 * m)
+    for mode in itertools.product((1.0, 2.0), repeat=m):
+        picked = estimates.ravel()[active_entries(np.array(mode))]
+        np.testing.assert_array_equal(picked, active_gain(estimates, mode).ravel())
