@@ -5,9 +5,9 @@ C++ ``InverseDynamicsController`` (on a second plant) toward sine
 references, RK3 at accuracy 1e-4, its state logged at 100 Hz, 30 s. It is
 built here from the package's own two-link URDF. The benchmark runs floor,
 scenario, floor, scenario, … ``--pairs`` times per scenario, and prints for
-each scenario the median wall time of ``AdvanceTo``, its steps, the
-derivative evaluations per step, and the median of the pairwise ratios to
-the floor.
+each scenario the median wall time of ``AdvanceTo``, its real-time factor
+(simulated over wall time), its steps, the derivative evaluations per step,
+and the median of the pairwise ratios to the floor.
 
 Usage: python benchmarks/bench_floor.py [--pairs N] [--scenarios a,b,...]
 """
@@ -65,7 +65,7 @@ def main():
     args = parser.parse_args()
     floor_once()  # warm-up
     floor_walls = []
-    print(f"{'run':<24}{'median s':>10}{'steps':>8}{'evals/step':>12}{'× floor':>10}")
+    print(f"{'run':<24}{'median s':>10}{'RTF':>8}{'steps':>8}{'evals/step':>12}{'× floor':>10}")
     for name in args.scenarios.split(","):
         scenario = load_scenario(name, overrides=["controllers=[proposed]"])
         simulate(scenario)  # warm-up
@@ -78,12 +78,14 @@ def main():
             ratios.append(result.wall_time_s / floor_wall)
         evals = result.num_derivative_evaluations / result.num_steps
         print(
-            f"{name:<24}{statistics.median(walls):>10.3f}{result.num_steps:>8d}{evals:>12.2f}"
+            f"{name:<24}{statistics.median(walls):>10.3f}{scenario.duration / statistics.median(walls):>8.1f}"
+            f"{result.num_steps:>8d}{evals:>12.2f}"
             f"{statistics.median(ratios):>10.1f}",
             flush=True,
         )
     print(
-        f"{'floor':<24}{statistics.median(floor_walls):>10.3f}{floor_steps:>8d}"
+        f"{'floor':<24}{statistics.median(floor_walls):>10.3f}{30.0 / statistics.median(floor_walls):>8.1f}"
+        f"{floor_steps:>8d}"
         f"{floor_evals / floor_steps:>12.2f}{1.0:>10.1f}"
     )
 
