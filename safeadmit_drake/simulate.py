@@ -22,6 +22,9 @@ from safeadmit_drake.diagrams import build_diagram
 from safeadmit_drake.metrics import witness_window
 from safeadmit_drake.witness_steps import WitnessStepControl
 
+DRAKE_ASSERTION = "Failure at "
+"""How a failed internal check of Drake begins; pydrake raises it as ``SystemExit``."""
+
 PIECEWISE_CONSTANT_SIGNALS = frozenset({"mode", "clip_count"})
 """Signals resampled by their last value rather than linearly."""
 
@@ -122,6 +125,10 @@ def simulate(scenario, controller="proposed", meshcat=None):
         simulator.AdvanceTo(scenario.duration)
     except Exception as error:  # noqa: BLE001 - any failure of a system ends the run as failed
         failure = RunFailure(context.get_time(), f"{type(error).__name__}: {_first_line(error)}")
+    except SystemExit as error:
+        if not str(error).startswith(DRAKE_ASSERTION):
+            raise
+        failure = RunFailure(context.get_time(), f"Drake: {_first_line(error)}")
     wall = time.perf_counter() - start
     failure = guard.failure or failure
     if handles.view is not None:

@@ -13,7 +13,8 @@ between steps, so that the bisection has little to do:
 - **bracket**: after an isolation that ended without a trigger (more than
   one integrator step in one simulator step; an error-controlled step
   without isolation is exactly one), the next step is capped at
-  ``c - t0``, so it stays inside the bracket. Otherwise it is the
+  ``c - t0`` (at least :data:`MIN_STEP_WINDOWS` ``w``), so it stays inside
+  the bracket. Otherwise it is the
   integrator's ideal step, which overshoots the crossing by up to a whole
   step and starts the bisection over;
 - **approach**: where a guard nears zero, its secant over the last step
@@ -25,6 +26,10 @@ The crossings are still located by Drake's isolation, to the same window.
 """
 
 import math
+
+MIN_STEP_WINDOWS = 1e-6
+"""The smallest step set, in isolation windows: a Zeno-chattering law (``literal``) can leave
+brackets of 1e-14 s, and a step whose midpoint rounds to its start stops Drake's isolation."""
 
 
 def approach_step(time_to_crossing, window):
@@ -74,7 +79,7 @@ class WitnessStepControl:
         steps = self._integrator.get_num_steps_taken()
         limit = self._max_step
         if self._time is not None and steps - self._steps > 1 and time > self._time:
-            limit = min(limit, time - self._time)
+            limit = min(limit, max(time - self._time, MIN_STEP_WINDOWS * self._window))
         if self._distances is not None:
             limit = min(limit, self._approach(time, self._distances(root_context)))
         if limit != self._limit:

@@ -1,10 +1,12 @@
 """The per-step record: metrics independent of the log, and failed runs reported as failed."""
 
 import json
+import sys
 
 import numpy as np
 import pytest
 
+from safeadmit_drake import diagrams
 from safeadmit_drake.cli import main
 from safeadmit_drake.metrics import max_box_violation, summarize
 from safeadmit_drake.scenarios import load_scenario
@@ -99,3 +101,30 @@ def test_a_run_over_its_step_budget_exits_2_naming_max_steps(tmp_path, capsys):
 
 def _refuse(token):
     raise AssertionError(f"non-standard JSON token {token}")
+
+
+def test_a_failed_drake_check_fails_the_run_with_its_message(monkeypatch):
+    # A stateless SymbolicVectorSystem fails Drake's check `dynamics_.size() > 0` once the
+    # integrator asks the diagram for its time derivatives; pydrake raises that as SystemExit.
+    from pydrake.symbolic import Variable
+    from pydrake.systems.primitives import SymbolicVectorSystem
+
+    def symbolic_force(builder, force):
+        t = Variable("t")
+        source = SymbolicVectorSystem(time=t, output=[0 * t, 0 * t])
+        return builder.AddNamedSystem("interaction_force", source)
+
+    monkeypatch.setattr(diagrams, "add_interaction_force", symbolic_force)
+    result, summary = _summary("duration=1")
+    assert result.failure is not None and result.failure.reason.startswith("Drake: Failure at ")
+    assert summary["status"] == "failed" and "dynamics_.size() > 0" in summary["failure"]
+
+
+def test_an_exit_called_inside_a_system_is_not_taken_for_a_failed_run(monkeypatch):
+    def exiting(builder, force):
+        source = InteractionForce([0.0, 0.0], lambda t: sys.exit(3))
+        return builder.AddNamedSystem("interaction_force", source)
+
+    monkeypatch.setattr(diagrams, "add_interaction_force", exiting)
+    with pytest.raises(SystemExit):
+        _summary("duration=1")

@@ -11,7 +11,7 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
-from safeadmit_drake.witness_steps import WitnessStepControl, approach_step
+from safeadmit_drake.witness_steps import MIN_STEP_WINDOWS, WitnessStepControl, approach_step
 
 CROSSINGS = [0.3137, 1.0071, 1.9, 2.51234]
 """The times at which the test system's witnesses cross zero."""
@@ -175,3 +175,15 @@ def test_a_fixed_step_integrator_is_left_alone():
     integrator.steps = 5
     control(_Root(0.45))
     assert control.limit == integrator.max_step == 0.1
+
+
+def test_a_bracket_below_the_smallest_step_is_capped_at_that_step():
+    # A Zeno-chattering law can end an isolation 1e-14 s after its start; Drake cannot bisect a
+    # step whose midpoint rounds to its start.
+    integrator = _FakeIntegrator()
+    control = WitnessStepControl(integrator, WINDOW)
+    control(_Root(20.0))
+    integrator.steps = 3
+    control(_Root(20.0 + 1e-14))
+    assert integrator.max_step == pytest.approx(MIN_STEP_WINDOWS * WINDOW)
+    assert 20.0 + integrator.max_step / 2 > 20.0
