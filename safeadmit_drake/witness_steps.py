@@ -13,23 +13,29 @@ between steps, so that the bisection has little to do:
 - **bracket**: after an isolation that ended without a trigger (more than
   one integrator step in one simulator step; an error-controlled step
   without isolation is exactly one), the next step is capped at
-  ``c - t0`` (at least :data:`MIN_STEP_WINDOWS` ``w``), so it stays inside
-  the bracket. Otherwise it is the
-  integrator's ideal step, which overshoots the crossing by up to a whole
-  step and starts the bisection over;
+  ``c - t0``, so it stays inside the bracket; Drake's own next step, the
+  integrator's ideal one, would overshoot the crossing by up to a whole
+  step and start the bisection over. A bracket shorter than ``w`` already
+  holds the crossing to the window and is left to Drake: capping it would
+  only locate a Zeno-chattering law's switches (``literal``) ever closer.
 - **approach**: where a guard nears zero, its secant over the last step
   predicts the time to the crossing, and the next step ends short of it
   (:func:`approach_step`); once within ``2w``, a step of that time plus
   ``w/2`` brackets the crossing for a bisection of one or two halvings.
+- **record**: an isolation that ends on a crossing (a guard at or past
+  zero) is followed by a step of ``w/2``, so the per-step record holds the
+  signals on both sides of the switch. A long step after it could hide the
+  control's jump at the switch and its decay between two records
+  (``paper-tracking``: a total variation of τ of 271 over the record,
+  against 337 at 50 times smaller steps; 334 with this step).
+
+On ``paper-tracking`` the 88 switches then take 5,415 derivative
+evaluations in all, against 11,700 with Drake's steps alone.
 
 The crossings are still located by Drake's isolation, to the same window.
 """
 
 import math
-
-MIN_STEP_WINDOWS = 1e-6
-"""The smallest step set, in isolation windows: a Zeno-chattering law (``literal``) can leave
-brackets of 1e-14 s, and a step whose midpoint rounds to its start stops Drake's isolation."""
 
 
 def approach_step(time_to_crossing, window):
@@ -78,10 +84,14 @@ class WitnessStepControl:
         time = root_context.get_time()
         steps = self._integrator.get_num_steps_taken()
         limit = self._max_step
-        if self._time is not None and steps - self._steps > 1 and time > self._time:
-            limit = min(limit, max(time - self._time, MIN_STEP_WINDOWS * self._window))
+        isolated = self._time is not None and steps - self._steps > 1
+        if isolated and time - self._time >= self._window:
+            limit = min(limit, time - self._time)
         if self._distances is not None:
-            limit = min(limit, self._approach(time, self._distances(root_context)))
+            distances = self._distances(root_context)
+            if isolated and any(distance <= 0.0 for distance in distances.values()):
+                limit = min(limit, 0.5 * self._window)  # the isolation ended on a switch: record after it
+            limit = min(limit, self._approach(time, distances))
         if limit != self._limit:
             self._integrator.set_maximum_step_size(limit)
             self._limit = limit

@@ -11,7 +11,7 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
-from safeadmit_drake.witness_steps import MIN_STEP_WINDOWS, WitnessStepControl, approach_step
+from safeadmit_drake.witness_steps import WitnessStepControl, approach_step
 
 CROSSINGS = [0.3137, 1.0071, 1.9, 2.51234]
 """The times at which the test system's witnesses cross zero."""
@@ -91,8 +91,8 @@ def test_the_crossings_are_located_within_the_window_in_fewer_steps():
         assert len(located) == len(CROSSINGS)
         for t, t_k in zip(located, CROSSINGS, strict=True):
             assert t_k <= t <= t_k + WINDOW + 1e-12  # Drake ends at or just after the crossing
-    assert bracketed_steps < 0.5 * plain_steps  # 94 against 272
-    assert approached_steps < 0.6 * bracketed_steps  # 50 against 94
+    assert bracketed_steps < 0.5 * plain_steps  # 129 against 272
+    assert approached_steps < 0.6 * bracketed_steps  # 50 against 129
 
 
 @pytest.mark.parametrize("time_to_crossing", [1.0, 0.02, 3e-4, 2e-4, 1e-4, 1e-6])
@@ -177,13 +177,28 @@ def test_a_fixed_step_integrator_is_left_alone():
     assert control.limit == integrator.max_step == 0.1
 
 
-def test_a_bracket_below_the_smallest_step_is_capped_at_that_step():
-    # A Zeno-chattering law can end an isolation 1e-14 s after its start; Drake cannot bisect a
-    # step whose midpoint rounds to its start.
+def test_a_bracket_shorter_than_the_window_is_left_to_drake():
+    # A Zeno-chattering law can end an isolation 1e-14 s after its start: the crossing is held
+    # to the window already, and capping there would only locate its switches ever closer.
     integrator = _FakeIntegrator()
     control = WitnessStepControl(integrator, WINDOW)
     control(_Root(20.0))
     integrator.steps = 3
     control(_Root(20.0 + 1e-14))
-    assert integrator.max_step == pytest.approx(MIN_STEP_WINDOWS * WINDOW)
-    assert 20.0 + integrator.max_step / 2 > 20.0
+    assert integrator.max_step == 0.1
+
+
+def test_an_isolation_that_ends_on_a_crossing_is_followed_by_a_half_window_step():
+    integrator = _FakeIntegrator()
+    distances = {"w": 0.2}
+    control = WitnessStepControl(integrator, WINDOW, lambda root: dict(distances))
+    control(_Root(0.0))
+    integrator.steps = 6
+    distances["w"] = -1e-9  # the guard just crossed: the switch is handled before the next step
+    control(_Root(0.05))
+    assert integrator.max_step == pytest.approx(WINDOW / 2)
+    integrator.steps = 7
+    distances.clear()
+    distances["v"] = 0.3  # the next mode's witness, far from its crossing
+    control(_Root(0.05 + WINDOW / 2))
+    assert integrator.max_step == 0.1
