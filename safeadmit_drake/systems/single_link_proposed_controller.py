@@ -10,21 +10,33 @@ engages (of order ``ḣ T``, 0.3 mm for 0.3 rad/s at 1 kHz, well inside
 ``D̄``). Between samples the reference follows the stiff or compliant mode
 exactly (zero-order-hold discretization), so the invariance argument of
 the continuous design holds from sample to sample.
-"""
 
-import itertools
+The link has one task axis, so the update is written in Python floats: on
+the testbed's budget of one period per sample, numpy's per-call overhead on
+1- and 2-element arrays would dominate the arithmetic.
+"""
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix, switched_gain_rates
-from safeadmit_drake.laws.admittance import admittance_command, mode_matrix
+from safeadmit_drake.laws.adaptive import adaptation_matrix
+from safeadmit_drake.laws.admittance import mode_matrix
 from safeadmit_drake.laws.computed_voltage import computed_voltage
 from safeadmit_drake.laws.invariance import axis_invariance_value
 from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.systems.switched_reference_model import SwitchEvent, SwitchLog
+
+_SUCCEEDED = EventStatus.Succeeded()
+
+
+def _one_axis(values, name):
+    """The single entry of ``values`` as a Python float; the link has one task axis."""
+    flat = np.asarray(values, dtype=float).ravel()
+    if flat.size != 1:
+        raise ValueError(f"{name}: the single link has one axis, got {flat.size} values")
+    return float(flat[0])
 
 
 class SingleLinkProposedController(LeafSystem):
@@ -53,12 +65,12 @@ class SingleLinkProposedController(LeafSystem):
     (``CalcForcedUnrestrictedUpdate``) without the system keeping any
     record of its own.
 
-    Input ports: ``measured_angle`` θ (m), ``measured_velocity`` ω (m),
-    ``force_estimate`` f̂ (m).
-    Output ports: ``voltage`` V (m); ``reference_state`` E_r (2m); ``mode``
-    p (m); ``invariance_value`` Φ_max at the last sample (m);
-    ``gain_estimates`` [K_1, K_2] row-major (2·m·2m); ``gain`` the active
-    K_p row-major (m·2m).
+    Input ports: ``measured_angle`` θ (1), ``measured_velocity`` ω (1),
+    ``force_estimate`` f̂ (1).
+    Output ports: ``voltage`` V (1); ``reference_state`` E_r (2); ``mode``
+    p (1); ``invariance_value`` Φ_max at the last sample (1);
+    ``gain_estimates`` [K_1, K_2] row-major (4); ``gain`` the active
+    K_p (2).
 
     Parameters
     ----------
@@ -66,18 +78,24 @@ class SingleLinkProposedController(LeafSystem):
         Reference modes ``A_1``, ``A_2``, ``B_a``, ``P``, envelope ``D̄``,
         bound, initial gain estimates (from :func:`safeadmit_drake.controllers.proposed.design`).
     admittance : tuple of array_like
-        ``(M_a, D_a, K_a)`` diagonals of eq.admittance.
-    desired_position : array_like, shape (m,)
+        ``(M_a, D_a, K_a)`` of eq.admittance, one entry each.
+    desired_position : array_like, shape (1,)
         ``θ_d`` (constant).
     link : tuple of float
         The controller's model ``(J_eq, B_eq, A_m, l)``.
     period : float
         Sample period ``T`` (s).
-    adaptation_rate : array_like, shape (m,)
-        Diagonal of ``Γ``.
+    adaptation_rate : array_like, shape (1,)
+        ``Γ``.
     switching_law : {"hysteresis", "literal", "off"}
     hysteresis : float
         ``ε`` of the hysteresis law.
+
+    Raises
+    ------
+    ValueError
+        When ``desired_position``, an admittance entry or ``adaptation_rate``
+        has more than one axis, or on an unknown ``switching_law``.
     """
 
     def __init__(
@@ -93,97 +111,108 @@ class SingleLinkProposedController(LeafSystem):
     ):
         super().__init__()
         self._law = SwitchingLaw(switching_law, hysteresis)
-        self._xi_d = np.asarray(desired_position, dtype=float)
-        m = self._xi_d.size
-        self._m = m
-        self._mass, self._adm_damping, self._adm_stiffness = (np.asarray(a, dtype=float) for a in admittance)
+        self._xi_d = _one_axis(desired_position, "desired_position")
+        self._mass, self._adm_damping, self._adm_stiffness = (
+            _one_axis(a, name) for a, name in zip(admittance, ("mass", "damping", "stiffness"), strict=True)
+        )
         self._J, self._B, self._A_m, self._l = (float(v) for v in link)
         self._period = float(period)
-        self._adaptation = adaptation_matrix(adaptation_rate, design.B_a, design.P)
-        self._shape = design.initial_estimates.shape
+        # -Γ B_aᵀ 𝒫 (1 × 2) of eq.Kuplaw: the two floats multiplying e_a = E - E_r.
+        rate = [_one_axis(adaptation_rate, "adaptation_rate")]
+        self._adaptation = tuple((-adaptation_matrix(rate, design.B_a, design.P)).ravel().tolist())
         self._box = ReferenceBox.from_arrays(
-            design.bound, design.envelope, -np.diag(design.A_2[m:, :m]), self._mass, self._xi_d
+            design.bound, design.envelope, -np.diag(design.A_2[1:, :1]), [self._mass], [self._xi_d]
         )
-        # One sample of eq.refmodels, exact for f held, for every mode vector p (2^m of them).
-        self._steps = {
-            mode: zero_order_hold(mode_matrix(mode, design.A_1, design.A_2), design.B_a, self._period)
-            for mode in itertools.product((1, 2), repeat=m)
-        }
+        # One sample of eq.refmodels, exact for f held, per mode p: (A_d row-major, B_d) as 6 floats.
+        self._steps = {}
+        for mode in (1, 2):
+            A_d, B_d = zero_order_hold(mode_matrix([mode], design.A_1, design.A_2), design.B_a, self._period)
+            self._steps[mode] = tuple(A_d.ravel().tolist() + B_d.ravel().tolist())
 
-        self._theta = self.DeclareVectorInputPort("measured_angle", m)
-        self._omega = self.DeclareVectorInputPort("measured_velocity", m)
-        self._force = self.DeclareVectorInputPort("force_estimate", m)
-        self._reference = self.DeclareDiscreteState(BasicVector(np.zeros(2 * m)))
-        self._mode = self.DeclareDiscreteState(BasicVector(np.ones(m)))
-        self._estimates = self.DeclareDiscreteState(BasicVector(design.initial_estimates.ravel()))
-        self._voltage = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
-        self._phi = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
-        self._log = self.DeclareAbstractState(AbstractValue.Make(None))
+        self._theta = self.DeclareVectorInputPort("measured_angle", 1)
+        self._omega = self.DeclareVectorInputPort("measured_velocity", 1)
+        self._force = self.DeclareVectorInputPort("force_estimate", 1)
+        reference = self.DeclareDiscreteState(BasicVector(np.zeros(2)))
+        mode = self.DeclareDiscreteState(BasicVector(np.ones(1)))
+        estimates = self.DeclareDiscreteState(BasicVector(design.initial_estimates.ravel()))
+        voltage = self.DeclareDiscreteState(BasicVector(np.zeros(1)))
+        phi = self.DeclareDiscreteState(BasicVector(np.zeros(1)))
+        self._reference, self._mode, self._estimates, self._voltage, self._phi = (
+            int(index) for index in (reference, mode, estimates, voltage, phi)
+        )
+        self._log = int(self.DeclareAbstractState(AbstractValue.Make(None)))
         self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)
-        self.DeclareStateOutputPort("voltage", self._voltage)
-        self.DeclareStateOutputPort("reference_state", self._reference)
-        self.DeclareStateOutputPort("mode", self._mode)
-        self.DeclareStateOutputPort("invariance_value", self._phi)
-        self.DeclareStateOutputPort("gain_estimates", self._estimates)
+        self.DeclareStateOutputPort("voltage", voltage)
+        self.DeclareStateOutputPort("reference_state", reference)
+        self.DeclareStateOutputPort("mode", mode)
+        self.DeclareStateOutputPort("invariance_value", phi)
+        self.DeclareStateOutputPort("gain_estimates", estimates)
         self.DeclareVectorOutputPort(
             "gain",
-            m * 2 * m,
+            2,
             self._calc_gain,
-            prerequisites_of_calc={
-                self.discrete_state_ticket(self._estimates),
-                self.discrete_state_ticket(self._mode),
-            },
+            prerequisites_of_calc={self.discrete_state_ticket(estimates), self.discrete_state_ticket(mode)},
         )
 
     def _update(self, context, state):
+        """The sample at ``t_k`` (steps 1-4 of the class docstring), in Python floats.
+
+        On entry ``state`` holds a copy of the context's state (Drake's
+        contract for an unrestricted update), so ``E_r,k``, ``p`` and the
+        gain estimates are read from it and overwritten in place: the mode
+        and the switch log only at a switch, and of the estimates only the
+        active mode's row.
+        """
         t = context.get_time()
-        m = self._m
-        theta = self._theta.Eval(context)
-        omega = self._omega.Eval(context)
-        f = self._force.Eval(context)
-        E_r = context.get_discrete_state(self._reference).get_value()
-        mode = [int(p) for p in context.get_discrete_state(self._mode).get_value().tolist()]
-        estimates = context.get_discrete_state(self._estimates).get_value().reshape(self._shape)
-
-        log = state.get_mutable_abstract_state(int(self._log))
-        reference, forces = E_r.tolist(), f.tolist()
-        phis, new_mode = [], []
-        for i in range(m):
-            terms = self._box.axis_terms(t, i, reference[i], reference[m + i], forces[i])
-            phi = axis_invariance_value(*terms)
-            guard = self._law.guard(mode[i], *terms, phi=phi)
-            p = self._law.next_mode(mode[i], guard)
-            if p != mode[i]:
-                log.set_value(SwitchLog(SwitchEvent(t, i, mode[i], p, phi, guard), log.get_value()))
-            phis.append(phi)
-            new_mode.append(p)
-
-        E = np.concatenate([theta - self._xi_d, omega])
-        K = active_gain(estimates, new_mode)
-        u_c = K @ E + f
-        u = admittance_command(E[:m], E[m:], u_c, self._mass, self._adm_damping, self._adm_stiffness)
-        voltage = computed_voltage(u, omega, self._l * f, self._J, self._B, self._A_m)
-
-        # One Euler step of eq.Kuplaw.
-        estimates = estimates + self._period * switched_gain_rates(self._adaptation, E - E_r, E, new_mode)
-
-        A_d, B_d = self._steps[tuple(new_mode)]
-        next_E_r = A_d @ E_r + B_d @ f
-
+        e = self._theta.Eval(context).item() - self._xi_d
+        omega = self._omega.Eval(context).item()
+        f = self._force.Eval(context).item()
         discrete = state.get_mutable_discrete_state()
-        discrete.get_mutable_vector(self._reference).SetFromVector(next_E_r)
-        discrete.get_mutable_vector(self._mode).SetFromVector(np.array(new_mode, dtype=float))
-        discrete.get_mutable_vector(self._estimates).SetFromVector(estimates.ravel())
-        discrete.get_mutable_vector(self._voltage).SetFromVector(voltage)
-        discrete.get_mutable_vector(self._phi).SetFromVector(phis)
-        return EventStatus.Succeeded()
+        reference = discrete.get_mutable_value(self._reference)
+        e_r, e_r_dot = reference.tolist()
+        mode = int(discrete.value(self._mode).item())
+
+        # 1. The switching law on Φ_max of eq.Phidef.
+        upper, lower = self._box.axis_terms(t, 0, e_r, e_r_dot, f)
+        phi = axis_invariance_value(upper, lower)
+        guard = self._law.guard(mode, upper, lower, phi=phi)
+        p = self._law.next_mode(mode, guard)
+
+        # 2. u_c = K_p E + f̂ (eq:control), K_p the active row (gains of e and ė);
+        # u = -M_a⁻¹(D_a ė + K_a e - u_c) (eq.erroradmittance, ξ̈_d = 0); V of eq.hardwareeq inverted.
+        gains = discrete.get_mutable_value(self._estimates)
+        row = 2 * p - 2
+        k_e, k_e_dot = gains[row : row + 2].tolist()
+        u_c = k_e * e + k_e_dot * omega + f
+        u = -(self._adm_damping * omega + self._adm_stiffness * e - u_c) / self._mass
+        discrete.get_mutable_value(self._voltage)[0] = computed_voltage(
+            u, omega, self._l * f, self._J, self._B, self._A_m
+        )
+        discrete.get_mutable_value(self._phi)[0] = phi
+
+        # 3. E_r,k+1 = A_d E_r,k + B_d f̂_k (eq.refmodels under mode p, zero-order hold).
+        a_rr, a_rv, a_vr, a_vv, b_r, b_v = self._steps[p]
+        reference[0] = a_rr * e_r + a_rv * e_r_dot + b_r * f
+        reference[1] = a_vr * e_r + a_vv * e_r_dot + b_v * f
+
+        # 4. K̇_p = -Γ B_aᵀ 𝒫 e_a Eᵀ (eq.Kuplaw), e_a = E - E_r, one Euler step of the active row.
+        g_e, g_e_dot = self._adaptation
+        rate = g_e * (e - e_r) + g_e_dot * (omega - e_r_dot)
+        gains[row] = k_e + self._period * (rate * e)
+        gains[row + 1] = k_e_dot + self._period * (rate * omega)
+
+        if p != mode:
+            discrete.get_mutable_value(self._mode)[0] = p
+            log = state.get_mutable_abstract_state(self._log)
+            log.set_value(SwitchLog(SwitchEvent(t, 0, mode, p, phi, guard), log.get_value()))
+        return _SUCCEEDED
 
     def _calc_gain(self, context, output):
-        estimates = context.get_discrete_state(self._estimates).get_value().reshape(self._shape)
-        mode = context.get_discrete_state(self._mode).get_value()
-        output.SetFromVector(active_gain(estimates, mode).ravel())
+        discrete = context.get_discrete_state()
+        row = 2 * int(discrete.value(self._mode).item()) - 2
+        output.SetFromVector(discrete.value(self._estimates)[row : row + 2])
 
     def switch_events(self, context):
         """All switch events so far, oldest first."""
-        return SwitchLog.events(context.get_abstract_state(int(self._log)).get_value())
+        return SwitchLog.events(context.get_abstract_state(self._log).get_value())

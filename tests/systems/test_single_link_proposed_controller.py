@@ -3,6 +3,8 @@ import pytest
 from pydrake.systems.analysis import Simulator
 
 from safeadmit_drake.controllers.proposed import design as design_proposed
+from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix, switched_gain_rates
+from safeadmit_drake.laws.admittance import admittance_command, mode_matrix
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
@@ -130,3 +132,39 @@ def test_the_forced_update_is_the_periodic_one(design):
 def test_rejects_an_unknown_switching_law(design):
     with pytest.raises(ValueError):
         _controller(design, law="sometimes")
+
+
+def test_the_scalar_sample_is_the_array_laws(design):
+    """A sample in Python floats equals the array laws of eq:control, eq.erroradmittance, eq.Kuplaw."""
+    controller = _controller(design)
+    theta, omega, force = 0.12, -0.4, 0.9
+    # Stiff mode, just inside the shrunken bound 0.24 and moving out: Φ_max > -ε, so mode 2 holds.
+    E_r = np.array([0.2395, 0.1])
+    estimates = np.array([[[-1.5, 0.7]], [[2.5, -3.0]]])
+    context = controller.CreateDefaultContext()
+    for name, value in (("measured_angle", theta), ("measured_velocity", omega), ("force_estimate", force)):
+        controller.GetInputPort(name).FixValue(context, [value])
+    context.SetTime(0.5)
+    context.SetDiscreteState(0, E_r)
+    context.SetDiscreteState(1, [2.0])
+    context.SetDiscreteState(2, estimates.ravel())
+    sampled = context.Clone()
+    controller.CalcForcedUnrestrictedUpdate(context, sampled.get_mutable_state())
+    assert sampled.get_discrete_state(1).get_value()[0] == 2.0
+    assert controller.switch_events(sampled) == []
+
+    mode, E, f = [2], np.array([theta, omega]), np.array([force])
+    u_c = active_gain(estimates, mode) @ E + f
+    u = admittance_command(E[:1], E[1:], u_c, *(np.asarray(a) for a in ADMITTANCE))
+    J, B, A_m, length = LINK
+    A_d, B_d = zero_order_hold(mode_matrix(mode, design.A_1, design.A_2), design.B_a, T)
+    rates = switched_gain_rates(adaptation_matrix([10.0], design.B_a, design.P), E - E_r, E, mode)
+    values = [sampled.get_discrete_state(index).get_value() for index in (3, 0, 2)]
+    np.testing.assert_allclose(values[0], (J * u + B * omega - length * f) / A_m, rtol=1e-12)
+    np.testing.assert_allclose(values[1], A_d @ E_r + B_d @ f, rtol=1e-12)
+    np.testing.assert_allclose(values[2], (estimates + T * rates).ravel(), rtol=1e-12)
+
+
+def test_rejects_more_than_one_axis(design):
+    with pytest.raises(ValueError, match="desired_position"):
+        SingleLinkProposedController(design, ADMITTANCE, [0.0, 0.1], LINK, T, [10.0])
