@@ -66,9 +66,10 @@ class UpdateTimer:
     monitor). When the step ends at a sample time ``k T`` with ``k`` a
     multiple of ``stride``, it executes the controller's forced update event
     (the same ``_update`` as its periodic event) on the controller's context
-    into a scratch state and records the wall time of that call. The
-    scratch result is discarded, so the run is unchanged; the controller
-    keeps nothing.
+    into a scratch state and records the wall time of that call alone
+    (``perf_counter_ns`` on either side of it; the context lookup and the
+    bookkeeping stay outside). The scratch result is discarded, so the run
+    is unchanged; the controller keeps nothing.
 
     Parameters
     ----------
@@ -80,14 +81,23 @@ class UpdateTimer:
     unrestricted : bool
     stride : int
         Time every ``stride``-th sample.
+
+    Attributes
+    ----------
+    step_times : list of float
+        The wall time of each timed update (s).
     """
 
     def __init__(self, controller, period, unrestricted, stride=1):
         self._controller = controller
         self._period = float(period)
-        self._unrestricted = unrestricted
         self._stride = int(stride)
-        self._scratch = None
+        if unrestricted:
+            self._scratch = controller.CreateDefaultContext().get_mutable_state()
+            self._update = controller.CalcForcedUnrestrictedUpdate
+        else:
+            self._scratch = controller.AllocateDiscreteVariables()
+            self._update = controller.CalcForcedDiscreteVariableUpdate
         self._last_sample = -1
         self.step_times = []
 
@@ -97,20 +107,12 @@ class UpdateTimer:
         if k == self._last_sample or k % self._stride or abs(t - k * self._period) > 1e-9 * max(1.0, t):
             return
         self._last_sample = k
-        controller = self._controller
-        context = controller.GetMyContextFromRoot(root_context)
-        if self._unrestricted:
-            if self._scratch is None:
-                self._scratch = controller.CreateDefaultContext()
-            scratch = self._scratch.get_mutable_state()
-            start = time.perf_counter()
-            controller.CalcForcedUnrestrictedUpdate(context, scratch)
-        else:
-            if self._scratch is None:
-                self._scratch = controller.AllocateDiscreteVariables()
-            start = time.perf_counter()
-            controller.CalcForcedDiscreteVariableUpdate(context, self._scratch)
-        self.step_times.append(time.perf_counter() - start)
+        context = self._controller.GetMyContextFromRoot(root_context)
+        update, scratch, clock = self._update, self._scratch, time.perf_counter_ns
+        start = clock()
+        update(context, scratch)
+        elapsed = clock() - start
+        self.step_times.append(elapsed * 1e-9)
 
 
 def validate_hardware(scenario):

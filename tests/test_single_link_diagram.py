@@ -150,3 +150,20 @@ def test_baselines_run_on_the_link(controller):
     assert np.max(np.abs(result.signals["task_state"][:, 0])) < BOUND + 0.05
     assert result.switch_events == []
     assert result.figures["controller_updates"] == 3000
+
+
+def test_the_update_timer_times_every_strideth_sample_and_changes_nothing():
+    diagram, handles = build_diagram(load_scenario("hardware-single-link"))
+    timer = handles.update_timer
+    context = diagram.CreateDefaultContext()
+    controller = handles.controller.controller
+    own = controller.GetMyContextFromRoot(context)
+    before = [own.get_discrete_state(i).get_value().copy() for i in range(own.num_discrete_state_groups())]
+    for t in (0.0, 0.0005, 0.001, 0.01, 0.01, 0.02):  # samples 0, 10 and 20 are timed, each once
+        context.SetTime(t)
+        timer(context)
+    assert len(timer.step_times) == 3
+    assert all(0.0 < step < 0.1 for step in timer.step_times)
+    after = [own.get_discrete_state(i).get_value() for i in range(own.num_discrete_state_groups())]
+    for old, new in zip(before, after, strict=True):
+        np.testing.assert_array_equal(old, new)
