@@ -16,6 +16,8 @@ the testbed's budget of one period per sample, numpy's per-call overhead on
 1- and 2-element arrays would dominate the arithmetic.
 """
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
@@ -23,8 +25,8 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 from safeadmit_drake.laws.adaptive import adaptation_matrix
 from safeadmit_drake.laws.admittance import mode_matrix
 from safeadmit_drake.laws.computed_voltage import computed_voltage
-from safeadmit_drake.laws.invariance import axis_invariance_value
-from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
+from safeadmit_drake.laws.invariance import invariance_function, literal_indicator_value
+from safeadmit_drake.laws.switching import SwitchingLaw
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.systems.switched_reference_model import SwitchEvent, SwitchLog
 
@@ -111,7 +113,7 @@ class SingleLinkProposedController(LeafSystem):
     ):
         super().__init__()
         self._law = SwitchingLaw(switching_law, hysteresis)
-        self._xi_d = _one_axis(desired_position, "desired_position")
+        self._theta_d = _one_axis(desired_position, "desired_position")
         self._mass, self._adm_damping, self._adm_stiffness = (
             _one_axis(a, name) for a, name in zip(admittance, ("mass", "damping", "stiffness"), strict=True)
         )
@@ -120,9 +122,14 @@ class SingleLinkProposedController(LeafSystem):
         # -Γ B_aᵀ 𝒫 (1 × 2) of eq.Kuplaw: the two floats multiplying e_a = E - E_r.
         rate = [_one_axis(adaptation_rate, "adaptation_rate")]
         self._adaptation = tuple((-adaptation_matrix(rate, design.B_a, design.P)).ravel().tolist())
-        self._box = ReferenceBox.from_arrays(
-            design.bound, design.envelope, -np.diag(design.A_2[1:, :1]), [self._mass], [self._xi_d]
+        # The shrunken box η̄(t) = k_c(t) - D̄, k_c = k_0 + a sin(w t + φ) (eq.xbound), and what its braking γ
+        # needs (eq.A2cond): (k_0, a, w, φ, a w, -a w², D̄, M_a⁻¹, k_2), k_2 the stiff mode's stiffness.
+        bound = design.bound
+        k_0, a, w, phase = (
+            _one_axis(v, "bound") for v in (bound.offset, bound.amplitude, bound.frequency, bound.phase)
         )
+        envelope, stiffness = float(design.envelope), -float(design.A_2[1, 0])
+        self._box = (k_0, a, w, phase, a * w, -a * w * w, envelope, 1.0 / self._mass, stiffness)
         # One sample of eq.refmodels, exact for f held, per mode p: (A_d row-major, B_d) as 6 floats.
         self._steps = {}
         for mode in (1, 2):
@@ -165,7 +172,7 @@ class SingleLinkProposedController(LeafSystem):
         active mode's row.
         """
         t = context.get_time()
-        e = self._theta.Eval(context).item() - self._xi_d
+        e = self._theta.Eval(context).item() - self._theta_d
         omega = self._omega.Eval(context).item()
         f = self._force.Eval(context).item()
         discrete = state.get_mutable_discrete_state()
@@ -173,11 +180,31 @@ class SingleLinkProposedController(LeafSystem):
         e_r, e_r_dot = reference.tolist()
         mode = int(discrete.value(self._mode).item())
 
-        # 1. The switching law on Φ_max of eq.Phidef.
-        upper, lower = self._box.axis_terms(t, 0, e_r, e_r_dot, f)
-        phi = axis_invariance_value(upper, lower)
-        guard = self._law.guard(mode, upper, lower, phi=phi)
-        p = self._law.next_mode(mode, guard)
+        # 1. Φ_max = max(Φ_upper, Φ_lower) of eq.Phidef for θ_r = θ_d + e_r against ±η̄(t), each constraint's
+        # (h, ḣ, γ) as in box_axis_terms, γ the stiff mode's braking at rest on the boundary (eq.A2cond);
+        # then the switching law's guard g and the next mode (SwitchingLaw.guard, SwitchingLaw.next_mode).
+        k_0, a, w, phase, a_w, a_w_w, envelope, inv_mass, k_2 = self._box
+        angle = w * t + phase
+        sine = math.sin(angle)
+        eta = k_0 + a * sine - envelope
+        eta_dot = a_w * math.cos(angle)
+        eta_ddot = a_w_w * sine
+        force_accel = inv_mass * f
+        theta_r = self._theta_d + e_r
+        upper = (theta_r - eta, e_r_dot - eta_dot, force_accel - k_2 * (eta - self._theta_d) - eta_ddot)
+        lower = (-theta_r - eta, -e_r_dot - eta_dot, -(force_accel - k_2 * (-eta - self._theta_d)) - eta_ddot)
+        phi = max(invariance_function(*upper), invariance_function(*lower))
+        law = self._law.name
+        if law == "literal":
+            guard = literal_indicator_value(upper, lower)
+        else:
+            guard = phi if mode == 1 else phi + self._law.hysteresis
+        if law == "off":
+            p = 1
+        elif law == "literal" or mode == 2:
+            p = 1 if guard <= 0.0 else 2
+        else:
+            p = 2 if guard >= 0.0 else 1
 
         # 2. u_c = K_p E + f̂ (eq:control), K_p the active row (gains of e and ė);
         # u = -M_a⁻¹(D_a ė + K_a e - u_c) (eq.erroradmittance, ξ̈_d = 0); V of eq.hardwareeq inverted.

@@ -5,6 +5,8 @@ from pydrake.systems.analysis import Simulator
 from safeadmit_drake.controllers.proposed import design as design_proposed
 from safeadmit_drake.laws.adaptive import active_gain, adaptation_matrix, switched_gain_rates
 from safeadmit_drake.laws.admittance import admittance_command, mode_matrix
+from safeadmit_drake.laws.invariance import axis_invariance_value
+from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
@@ -163,6 +165,40 @@ def test_the_scalar_sample_is_the_array_laws(design):
     np.testing.assert_allclose(values[0], (J * u + B * omega - length * f) / A_m, rtol=1e-12)
     np.testing.assert_allclose(values[1], A_d @ E_r + B_d @ f, rtol=1e-12)
     np.testing.assert_allclose(values[2], (estimates + T * rates).ravel(), rtol=1e-12)
+
+
+@pytest.mark.parametrize("law", ["hysteresis", "literal", "off"])
+def test_the_sampled_switching_is_the_switching_law(law):
+    """Φ_max, the guard and the next mode are those of ReferenceBox and SwitchingLaw, to the bit."""
+    moving = ["bound.amplitude=[0.01]", "bound.frequency=[-0.75]", "bound.phase=[0.3]"]
+    design = design_proposed(load_scenario("hardware-single-link", overrides=moving))
+    theta_d = [0.05]
+    controller = SingleLinkProposedController(design, ADMITTANCE, theta_d, LINK, T, [10.0], switching_law=law)
+    stiffness = -np.diag(design.A_2[1:, :1])
+    box = ReferenceBox.from_arrays(design.bound, design.envelope, stiffness, ADMITTANCE[0], theta_d)
+    switching = SwitchingLaw(law)
+    rng = np.random.default_rng(7)
+    context = controller.CreateDefaultContext()
+    for name in ("measured_angle", "measured_velocity"):
+        controller.GetInputPort(name).FixValue(context, [0.0])
+    for _ in range(300):
+        t, e_r, e_r_dot, force = rng.uniform([0.0, -0.3, -1.0, -3.0], [30.0, 0.3, 1.0, 3.0])
+        mode = int(rng.integers(1, 3))
+        controller.GetInputPort("force_estimate").FixValue(context, [force])
+        context.SetTime(t)
+        context.SetDiscreteState(0, [e_r, e_r_dot])
+        context.SetDiscreteState(1, [mode])
+        sampled = context.Clone()
+        controller.CalcForcedUnrestrictedUpdate(context, sampled.get_mutable_state())
+
+        upper, lower = box.axis_terms(t, 0, e_r, e_r_dot, force)
+        phi = axis_invariance_value(upper, lower)
+        guard = switching.guard(mode, upper, lower, phi=phi)
+        p = switching.next_mode(mode, guard)
+        assert sampled.get_discrete_state(4).get_value()[0] == phi
+        assert sampled.get_discrete_state(1).get_value()[0] == p
+        events = [(e.from_mode, e.to_mode, e.phi, e.guard) for e in controller.switch_events(sampled)]
+        assert events == ([(mode, p, phi, guard)] if p != mode else [])
 
 
 def test_rejects_more_than_one_axis(design):
