@@ -113,27 +113,29 @@ class SingleLinkProposedController(LeafSystem):
     ):
         super().__init__()
         self._law = SwitchingLaw(switching_law, hysteresis)
-        self._theta_d = _one_axis(desired_position, "desired_position")
-        self._mass, self._adm_damping, self._adm_stiffness = (
+        theta_d = _one_axis(desired_position, "desired_position")
+        mass, damping, stiffness = (
             _one_axis(a, name) for a, name in zip(admittance, ("mass", "damping", "stiffness"), strict=True)
         )
-        self._J, self._B, self._A_m, self._l = (float(v) for v in link)
-        self._period = float(period)
-        # -Γ B_aᵀ 𝒫 (1 × 2) of eq.Kuplaw: the two floats multiplying e_a = E - E_r.
+        period = float(period)
+        # -Γ B_aᵀ 𝒫 (1 × 2) of eq.Kuplaw, the two floats multiplying e_a = E - E_r.
         rate = [_one_axis(adaptation_rate, "adaptation_rate")]
-        self._adaptation = tuple((-adaptation_matrix(rate, design.B_a, design.P)).ravel().tolist())
-        # The shrunken box η̄(t) = k_c(t) - D̄, k_c = k_0 + a sin(w t + φ) (eq.xbound), and what its braking γ
-        # needs (eq.A2cond): (k_0, a, w, φ, a w, -a w², D̄, M_a⁻¹, k_2), k_2 the stiff mode's stiffness.
+        g_e, g_e_dot = (-adaptation_matrix(rate, design.B_a, design.P)).ravel().tolist()
+        # The shrunken box η̄(t) = k_c(t) - D̄ with k_c = k_0 + a sin(w t + φ) (eq.xbound), and the stiff
+        # mode's stiffness k_2 that sets the braking γ (eq.A2cond).
         bound = design.bound
         k_0, a, w, phase = (
             _one_axis(v, "bound") for v in (bound.offset, bound.amplitude, bound.frequency, bound.phase)
         )
-        envelope, stiffness = float(design.envelope), -float(design.A_2[1, 0])
-        self._box = (k_0, a, w, phase, a * w, -a * w * w, envelope, 1.0 / self._mass, stiffness)
+        # Everything the update reads besides the state and the inputs, as one tuple of floats.
+        self._constants = (
+            theta_d, mass, damping, stiffness, *(float(v) for v in link), period, g_e, g_e_dot,
+            k_0, a, w, phase, a * w, -a * w * w, float(design.envelope), 1.0 / mass, -float(design.A_2[1, 0]),
+        )
         # One sample of eq.refmodels, exact for f held, per mode p: (A_d row-major, B_d) as 6 floats.
         self._steps = {}
         for mode in (1, 2):
-            A_d, B_d = zero_order_hold(mode_matrix([mode], design.A_1, design.A_2), design.B_a, self._period)
+            A_d, B_d = zero_order_hold(mode_matrix([mode], design.A_1, design.A_2), design.B_a, period)
             self._steps[mode] = tuple(A_d.ravel().tolist() + B_d.ravel().tolist())
 
         self._theta = self.DeclareVectorInputPort("measured_angle", 1)
@@ -148,7 +150,7 @@ class SingleLinkProposedController(LeafSystem):
             int(index) for index in (reference, mode, estimates, voltage, phi)
         )
         self._log = int(self.DeclareAbstractState(AbstractValue.Make(None)))
-        self.DeclarePeriodicUnrestrictedUpdateEvent(self._period, 0.0, self._update)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
         self.DeclareForcedUnrestrictedUpdateEvent(self._update)
         self.DeclareStateOutputPort("voltage", voltage)
         self.DeclareStateOutputPort("reference_state", reference)
@@ -171,8 +173,12 @@ class SingleLinkProposedController(LeafSystem):
         and the switch log only at a switch, and of the estimates only the
         active mode's row.
         """
+        (
+            theta_d, mass, damping, stiffness, J, B, A_m, length, T, g_e, g_e_dot,
+            k_0, a, w, phase, a_w, a_w_w, envelope, inv_mass, k_2,
+        ) = self._constants
         t = context.get_time()
-        e = self._theta.Eval(context).item() - self._theta_d
+        e = self._theta.Eval(context).item() - theta_d
         omega = self._omega.Eval(context).item()
         f = self._force.Eval(context).item()
         discrete = state.get_mutable_discrete_state()
@@ -183,16 +189,15 @@ class SingleLinkProposedController(LeafSystem):
         # 1. Φ_max = max(Φ_upper, Φ_lower) of eq.Phidef for θ_r = θ_d + e_r against ±η̄(t), each constraint's
         # (h, ḣ, γ) as in box_axis_terms, γ the stiff mode's braking at rest on the boundary (eq.A2cond);
         # then the switching law's guard g and the next mode (SwitchingLaw.guard, SwitchingLaw.next_mode).
-        k_0, a, w, phase, a_w, a_w_w, envelope, inv_mass, k_2 = self._box
         angle = w * t + phase
         sine = math.sin(angle)
         eta = k_0 + a * sine - envelope
         eta_dot = a_w * math.cos(angle)
         eta_ddot = a_w_w * sine
         force_accel = inv_mass * f
-        theta_r = self._theta_d + e_r
-        upper = (theta_r - eta, e_r_dot - eta_dot, force_accel - k_2 * (eta - self._theta_d) - eta_ddot)
-        lower = (-theta_r - eta, -e_r_dot - eta_dot, -(force_accel - k_2 * (-eta - self._theta_d)) - eta_ddot)
+        theta_r = theta_d + e_r
+        upper = (theta_r - eta, e_r_dot - eta_dot, force_accel - k_2 * (eta - theta_d) - eta_ddot)
+        lower = (-theta_r - eta, -e_r_dot - eta_dot, -(force_accel - k_2 * (-eta - theta_d)) - eta_ddot)
         phi = max(invariance_function(*upper), invariance_function(*lower))
         law = self._law.name
         if law == "literal":
@@ -212,10 +217,8 @@ class SingleLinkProposedController(LeafSystem):
         row = 2 * p - 2
         k_e, k_e_dot = gains[row : row + 2].tolist()
         u_c = k_e * e + k_e_dot * omega + f
-        u = -(self._adm_damping * omega + self._adm_stiffness * e - u_c) / self._mass
-        discrete.get_mutable_value(self._voltage)[0] = computed_voltage(
-            u, omega, self._l * f, self._J, self._B, self._A_m
-        )
+        u = -(damping * omega + stiffness * e - u_c) / mass
+        discrete.get_mutable_value(self._voltage)[0] = computed_voltage(u, omega, length * f, J, B, A_m)
         discrete.get_mutable_value(self._phi)[0] = phi
 
         # 3. E_r,k+1 = A_d E_r,k + B_d f̂_k (eq.refmodels under mode p, zero-order hold).
@@ -224,10 +227,9 @@ class SingleLinkProposedController(LeafSystem):
         reference[1] = a_vr * e_r + a_vv * e_r_dot + b_v * f
 
         # 4. K̇_p = -Γ B_aᵀ 𝒫 e_a Eᵀ (eq.Kuplaw), e_a = E - E_r, one Euler step of the active row.
-        g_e, g_e_dot = self._adaptation
         rate = g_e * (e - e_r) + g_e_dot * (omega - e_r_dot)
-        gains[row] = k_e + self._period * (rate * e)
-        gains[row + 1] = k_e_dot + self._period * (rate * omega)
+        gains[row] = k_e + T * (rate * e)
+        gains[row + 1] = k_e_dot + T * (rate * omega)
 
         if p != mode:
             discrete.get_mutable_value(self._mode)[0] = p
