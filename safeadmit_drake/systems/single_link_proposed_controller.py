@@ -96,8 +96,9 @@ class SingleLinkProposedController(LeafSystem):
     Raises
     ------
     ValueError
-        When ``desired_position``, an admittance entry or ``adaptation_rate``
-        has more than one axis, or on an unknown ``switching_law``.
+        When ``desired_position``, an admittance entry, ``adaptation_rate``
+        or the design's bound has more than one axis, or on an unknown
+        ``switching_law``.
     """
 
     def __init__(
