@@ -41,6 +41,13 @@ def _parser():
         action="store_true",
         help="write into a folder that holds files no run wrote, removing its files",
     )
+    run.add_argument(
+        "--workers",
+        type=int,
+        default=None,
+        help="simulate the controllers in this many local processes, 1 to the number of cores "
+        "(default 1: one after another in this process)",
+    )
     sweep = commands.add_parser("sweep", help="run a scenario over a grid of field values")
     sweep.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
     sweep.add_argument(
@@ -122,27 +129,42 @@ def _parser():
 
 
 def _run(args):
-    """Run every controller of the scenario; 0 when all completed, else the failures' status."""
+    """Run every controller of the scenario; 0 when all completed, else the failures' status.
+
+    With ``--workers`` N > 1 the controllers run in N forked processes, each
+    writing its run's files as it finishes; SIGINT and SIGTERM then stop it,
+    with every worker, keep the finished runs and give 130 and 143.
+    """
     from safeadmit_drake.diagrams import validate_scenario
     from safeadmit_drake.reporting import RunWriter, format_table
     from safeadmit_drake.results_folder import FolderLock
-    from safeadmit_drake.simulate import simulate
 
+    _check_executor_options(args)
+    workers = args.workers or 1
+    if workers > 1 and (args.meshcat or args.record):
+        raise ScenarioError("--workers", "runs the controllers in other processes; leave it out with "
+                            "--meshcat or --record")
     scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
     validate_scenario(scenario)  # every controller, before any run; each run builds its diagram once
     out = pathlib.Path(args.out or f"results/{scenario.name}")
     with FolderLock(out):
         writer = RunWriter(out, scenario, overwrite=args.overwrite)
-        meshcat = _start_meshcat(scenario, args)
-        failures = []
-        for controller in scenario.controllers:
-            print(f"running {scenario.name}: {controller} ({scenario.duration:g} s) ...", flush=True)
-            result = simulate(scenario, controller, meshcat=meshcat)
-            writer.add(result)
-            if result.failure is not None:
-                failures.append((controller, result.failure))
-            if args.record:
-                _save_recording(meshcat, args.record, controller, len(scenario.controllers))
+        if workers > 1:
+            from safeadmit_drake import sweep_workers
+
+            try:
+                with sweep_workers.interrupt_on_signals():
+                    failures = _run_in_workers(scenario, writer, workers)
+            except sweep_workers.Interrupted as interruption:
+                writer.remove_temporary()  # the files of the runs still running
+                print(
+                    f"safeadmit: interrupted by {interruption.signal_name}; {len(writer.summary['runs'])} of "
+                    f"{len(scenario.controllers)} runs finished, in {writer.out}/summary.json",
+                    file=sys.stderr,
+                )
+                return interruption.exit_status
+        else:
+            failures = _run_here(scenario, writer, args)
         writer.finish()
     print(format_table(list(writer.summary["runs"].items())), end="")
     print(f"wrote {writer.out}/summary.json")
@@ -154,6 +176,60 @@ def _run(args):
         return 0
     # A run stopped by a limit of the scenario is bad input; any other failure is the run's.
     return 2 if all(failure.field for _, failure in failures) else 1
+
+
+def _run_here(scenario, writer, args):
+    """Simulate the controllers one after another in this process; the ``(controller, failure)`` pairs."""
+    from safeadmit_drake.simulate import simulate
+
+    meshcat = _start_meshcat(scenario, args)
+    failures = []
+    for controller in scenario.controllers:
+        print(f"running {scenario.name}: {controller} ({scenario.duration:g} s) ...", flush=True)
+        result = simulate(scenario, controller, meshcat=meshcat)
+        writer.add(result)
+        if result.failure is not None:
+            failures.append((controller, result.failure))
+        if args.record:
+            _save_recording(meshcat, args.record, controller, len(scenario.controllers))
+    return failures
+
+
+def _run_in_workers(scenario, writer, workers):
+    """Simulate the controllers in up to ``workers`` processes, writing each run as it arrives.
+
+    Each worker also summarizes its run and draws its figures; the runs keep
+    the scenario's order in every output. Returns the ``(controller,
+    failure)`` pairs in that order.
+    """
+    import concurrent.futures
+
+    from safeadmit_drake import sweep_workers
+    from safeadmit_drake.reporting import simulate_and_render
+    from safeadmit_drake.scenarios import dump_scenario
+
+    controllers = scenario.controllers
+    text = dump_scenario(scenario)
+    processes = min(workers, len(controllers))
+    print(
+        f"running {scenario.name}: {', '.join(controllers)} ({scenario.duration:g} s) "
+        f"in {processes} processes ...",
+        flush=True,
+    )
+    failures = {}
+    with sweep_workers.process_executor(processes) as pool:
+        futures = {
+            pool.submit(simulate_and_render, writer.out, text, controller): position
+            for position, controller in enumerate(controllers)
+        }
+        for future in concurrent.futures.as_completed(futures):
+            rendered = future.result()
+            writer.add_rendered(rendered, futures[future])
+            status = "failed" if rendered.failure is not None else "finished"
+            print(f"{rendered.controller} {status} ({rendered.entry['wall_time_s']:.1f} s)", flush=True)
+            if rendered.failure is not None:
+                failures[futures[future]] = (rendered.controller, rendered.failure)
+    return [failures[position] for position in sorted(failures)]
 
 
 def _start_meshcat(scenario, args):
@@ -313,14 +389,19 @@ class _Progress:
 
 
 def _check_executor_options(args):
-    """``--workers`` (1 … cores, not with ``--scheduler``) and ``--scheduler-timeout``, naming the option."""
+    """``--workers`` (1 … cores, not with ``--scheduler``) and ``--scheduler-timeout``, naming the option.
+
+    A command without ``--scheduler`` (``run``) has only ``--workers`` checked.
+    """
     from safeadmit_drake import sweep_workers
 
-    if args.scheduler and args.workers is not None:
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler and args.workers is not None:
         raise ScenarioError("--workers", "counts local processes; leave it out with --scheduler")
     if args.workers is not None:
         sweep_workers.check_workers(args.workers)
-    sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
+    if hasattr(args, "scheduler_timeout"):
+        sweep_workers.check_scheduler_timeout(args.scheduler_timeout)
 
 
 def _check_controllers(scenario, controllers):

@@ -10,12 +10,23 @@ run wrote is refused unless ``overwrite``, which removes its top-level files.
 
 ``summary.json`` is strict JSON: a number that is not finite is written as
 ``null`` and its path and value are listed in the run's ``null_reasons``.
+
+A run's own files can be made in another process: :func:`render_run` (or
+:func:`simulate_and_render`, which also simulates) writes them under
+temporary names and returns a picklable :class:`RenderedRun`, which
+:meth:`RunWriter.add_rendered` renames into place and records. Given each
+run's position, the writer keeps ``summary.json``, the tables, the
+comparison figures and the manifest in that order whatever order the runs
+arrive in.
 """
 
 import csv
+import dataclasses
 import io
+import itertools
 import json
 import math
+import os
 import pathlib
 
 import numpy as np
@@ -48,6 +59,119 @@ def strict_json(value, path="", reasons=None):
     return value
 
 
+@dataclasses.dataclass
+class RenderedRun:
+    """One finished run, its files written under temporary names (see :func:`render_run`).
+
+    Attributes
+    ----------
+    controller : str
+    entry : dict
+        Its entry of ``summary.json``.
+    staged : list of (str, str)
+        ``(name, temporary name)`` of each file written, in the folder, in
+        the order the manifest lists them.
+    result : SimulationResult
+        The run's resampled series only (no per-step record, design or
+        figures): what the comparison figures draw.
+    """
+
+    controller: str
+    entry: dict
+    staged: list
+    result: object
+
+    @property
+    def failure(self):
+        return self.result.failure
+
+
+def render_run(out_dir, scenario, result):
+    """Summarize ``result`` and write its series and figures into ``out_dir`` under temporary names.
+
+    The temporary names are hidden, with this process's id, like those of
+    :func:`~safeadmit_drake.results_folder.atomic_path`, so a writer stopped
+    before :meth:`RunWriter.add_rendered` leaves only files that the next
+    run into the folder removes.
+
+    Returns
+    -------
+    RenderedRun
+    """
+    out = pathlib.Path(out_dir)
+    name = result.controller
+    entry = summarize(result, scenario)
+    reasons = {}
+    entry = strict_json(entry, reasons=reasons)
+    if reasons:
+        entry["null_reasons"] = reasons
+    writes = [(f"{name}.npz", result.save_npz)]
+    if entry["status"] == "completed":
+        writes += [
+            (f"{name}_tracking.png", lambda tmp: plotting.plot_tracking(result, scenario, tmp)),
+            (f"{name}_admittance.png", lambda tmp: plotting.plot_admittance_profile(result, scenario, tmp)),
+            (f"{name}_forces.png", lambda tmp: plotting.plot_forces(result, tmp)),
+        ]
+    serial = next(_RENDER_SERIALS)
+    staged = []
+    try:
+        for final, write in writes:
+            tmp = _temporary_path(out / final, serial)
+            write(tmp)
+            if tmp.exists():
+                staged.append((final, tmp.name))
+    except BaseException:
+        for final, _ in writes:
+            _temporary_path(out / final, serial).unlink(missing_ok=True)
+        raise
+    return RenderedRun(name, entry, staged, _series_only(result))
+
+
+def simulate_and_render(out_dir, scenario_text, controller):
+    """Simulate one controller of the scenario given as its YAML text, then :func:`render_run`.
+
+    Made for a worker process: its arguments and its result pickle, and it
+    imports the simulator only when called. The scenario is loaded from
+    ``scenario_text`` (:func:`~safeadmit_drake.scenarios.dump_scenario` of
+    the caller's), since its simulator settings do not pickle.
+    """
+    from safeadmit_drake.scenarios import load_scenario
+    from safeadmit_drake.simulate import simulate
+
+    try:
+        scenario = load_scenario(scenario_text)
+        result = simulate(scenario, controller)
+    except ScenarioError as error:
+        raise _PicklableScenarioError(error.field, error.message) from None
+    return render_run(out_dir, scenario, result)
+
+
+class _PicklableScenarioError(ScenarioError):
+    """A :class:`ScenarioError` that unpickles as one (``ScenarioError.__init__`` takes two arguments)."""
+
+    def __reduce__(self):
+        return ScenarioError, (self.field, self.message)
+
+
+_RENDER_SERIALS = itertools.count()
+
+
+def _temporary_path(path, serial):
+    """A temporary name beside ``path``, of this process and its ``serial``-th :func:`render_run`.
+
+    Hidden and with ``.tmp`` in it, as those of
+    :func:`~safeadmit_drake.results_folder.atomic_path`, so the next run into
+    the folder removes it; unique, so two runs of one controller in one
+    process never share it.
+    """
+    return path.with_name(f".{path.stem}.{os.getpid()}-{serial}.tmp{path.suffix}")
+
+
+def _series_only(result):
+    """``result`` without what the comparison figures do not draw, so it is small to send."""
+    return dataclasses.replace(result, step_time=None, step_signals={}, design=None, figures={})
+
+
 class RunWriter:
     """Collects the runs of one scenario into ``out_dir``.
 
@@ -70,46 +194,62 @@ class RunWriter:
         self.out.mkdir(parents=True, exist_ok=True)
         _clear_earlier_outputs(self.out, overwrite)
         self.scenario = scenario
-        self.results = []
-        self.files = []
         self.summary = {"scenario": scenario.name, "runs": {}}
+        self._runs = {}  # position -> RenderedRun
+        self._finish_files = []
         self._write("scenario.yaml", lambda tmp: tmp.write_text(dump_scenario(scenario)))
+
+    @property
+    def results(self):
+        """The added runs' results (resampled series only), in the order of their positions."""
+        return [self._runs[position].result for position in sorted(self._runs)]
 
     def add(self, result):
         """Write one controller's time series, figures and summary entry; return the entry."""
-        name = result.controller
-        self.results.append(result)
-        run = summarize(result, self.scenario)
-        reasons = {}
-        run = strict_json(run, reasons=reasons)
-        if reasons:
-            run["null_reasons"] = reasons
-        self.summary["runs"][name] = run
-        self._write(f"{name}.npz", result.save_npz)
-        if run["status"] == "completed":
-            self._write(
-                f"{name}_tracking.png", lambda tmp: plotting.plot_tracking(result, self.scenario, tmp)
-            )
-            self._write(
-                f"{name}_admittance.png",
-                lambda tmp: plotting.plot_admittance_profile(result, self.scenario, tmp),
-            )
-            self._write(f"{name}_forces.png", lambda tmp: plotting.plot_forces(result, tmp))
+        return self.add_rendered(render_run(self.out, self.scenario, result))
+
+    def add_rendered(self, rendered, position=None):
+        """Move a :func:`render_run`'s files into place, record them and rewrite ``summary.json``.
+
+        ``position`` orders the run among the others in the summary, the
+        tables, the comparison figures and the manifest (default: after every
+        run added so far). Returns the run's summary entry.
+        """
+        if position is None:
+            position = max(self._runs, default=-1) + 1
+        self._runs[position] = rendered
+        # The manifest lists the files before they are renamed into place: a writer stopped in between
+        # leaves a listed name that does not exist yet, never a file that no manifest lists.
+        self._record()
+        for final, tmp in rendered.staged:
+            os.replace(self.out / tmp, self.out / final)
+        runs = [self._runs[position] for position in sorted(self._runs)]
+        self.summary["runs"] = {run.controller: run.entry for run in runs}
         self._write("summary.json", lambda tmp: tmp.write_text(_dumps(self.summary)))
-        return run
+        return rendered.entry
 
     def finish(self):
         """Write the comparison table and, for several finished controllers, comparison figures."""
         rows = list(self.summary["runs"].items())
         self._write("comparison.csv", lambda tmp: tmp.write_text(_comparison_csv(rows)))
         self._write("comparison.md", lambda tmp: tmp.write_text(format_table(rows)))
-        finished = [r for r in self.results if self.summary["runs"][r.controller]["status"] == "completed"]
+        finished = [
+            self._runs[position].result
+            for position in sorted(self._runs)
+            if self._runs[position].entry["status"] == "completed"
+        ]
         if len(finished) > 1:
             names = ("comparison_trajectories.png", "comparison_control.png")
             with atomic_path(self.out / names[0]) as trajectories:
                 with atomic_path(self.out / names[1]) as control:
                     plotting.plot_comparison(finished, self.scenario, trajectories, control)
             self._record(*names)
+
+    def remove_temporary(self):
+        """Remove the temporary files in the folder, such as those of runs that never arrived."""
+        for entry in self.out.iterdir():
+            if _is_temporary(entry.name) and entry.is_file():
+                entry.unlink(missing_ok=True)
 
     def _write(self, name, write):
         """Write ``name`` through a temporary file, then list it in the manifest if it was written."""
@@ -119,9 +259,26 @@ class RunWriter:
             self._record(name)
 
     def _record(self, *names):
-        self.files.extend(name for name in names if name not in self.files)
+        """Rewrite the manifest, after listing ``names`` among the files written outside the runs."""
+        self._finish_files.extend(name for name in names if name not in self._finish_files)
         manifest = {"scenario": self.scenario.name, "files": self.files}
         atomic_write_text(self.out / MANIFEST_NAME, json.dumps(manifest, indent=2))
+
+    @property
+    def files(self):
+        """The files written, as the manifest lists them.
+
+        In the order in which adding the runs one after another, by
+        position, writes them: ``scenario.yaml``, each run's files with
+        ``summary.json`` after the first run's, then the comparison files.
+        """
+        ordered = [name for name in self._finish_files if name == "scenario.yaml"]
+        for i, position in enumerate(sorted(self._runs)):
+            ordered += [final for final, _ in self._runs[position].staged]
+            if i == 0 and "summary.json" in self._finish_files:
+                ordered.append("summary.json")
+        ordered += [name for name in self._finish_files if name not in ("scenario.yaml", "summary.json")]
+        return list(dict.fromkeys(ordered))
 
 
 def _clear_earlier_outputs(out, overwrite):
