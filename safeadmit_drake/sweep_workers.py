@@ -169,6 +169,8 @@ class WorkerPool(concurrent.futures.ProcessPoolExecutor):
         # ProcessPoolExecutor has no public way to end its processes before Python 3.14
         # (terminate_workers); its private ``_processes`` maps pid -> multiprocessing.Process.
         processes = list((getattr(self, "_processes", None) or {}).values())
+        # Taken before the shutdown, which forgets it (``_executor_manager_thread = None``).
+        manager = getattr(self, "_executor_manager_thread", None)
         # Shut down first: the pool then drops the cancelled points before it sees its workers die
         # (Python 3.11 fails on a cancelled point when it finds the pool broken).
         self.shutdown(wait=False, cancel_futures=True)
@@ -181,7 +183,6 @@ class WorkerPool(concurrent.futures.ProcessPoolExecutor):
         # the interpreter's exit hook (private ``_threads_wakeups``): the hook would write to the
         # thread's wakeup pipe, which the thread closes as it ends ("Exception ignored ... Bad
         # file descriptor" on stderr).
-        manager = getattr(self, "_executor_manager_thread", None)
         if manager is not None:
             manager.join(TERMINATE_GRACE_S)
             if not manager.is_alive():
