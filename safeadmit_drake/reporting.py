@@ -3,7 +3,8 @@
 Each controller's results are written as soon as its run finishes, so an
 interrupted multi-controller run keeps what it finished. Every file is
 written under a temporary name and renamed (:mod:`safeadmit_drake.results_folder`),
-and ``manifest.json`` lists the files the run wrote. A new run into the
+and ``manifest.json`` lists the files the run wrote (each from just before
+it is renamed into place, so a stopped run leaves none unlisted). A new run into the
 same folder first removes the files of the earlier run's manifest, so no
 stale output stays beside the new summary; a folder that holds files no
 run wrote is refused unless ``overwrite``, which removes its top-level files.
@@ -240,10 +241,10 @@ class RunWriter:
         ]
         if len(finished) > 1:
             names = ("comparison_trajectories.png", "comparison_control.png")
+            self._record(*names)
             with atomic_path(self.out / names[0]) as trajectories:
                 with atomic_path(self.out / names[1]) as control:
                     plotting.plot_comparison(finished, self.scenario, trajectories, control)
-            self._record(*names)
 
     def remove_temporary(self):
         """Remove the temporary files in the folder, such as those of runs that never arrived."""
@@ -252,11 +253,15 @@ class RunWriter:
                 entry.unlink(missing_ok=True)
 
     def _write(self, name, write):
-        """Write ``name`` through a temporary file, then list it in the manifest if it was written."""
+        """List ``name`` in the manifest, then write it through a temporary file.
+
+        Listed first: a writer stopped in between leaves a listed name that
+        does not exist yet, which the next run into the folder passes over,
+        never a file that no manifest lists, which it would refuse.
+        """
+        self._record(name)
         with atomic_path(self.out / name) as tmp:
             write(tmp)
-        if (self.out / name).exists():
-            self._record(name)
 
     def _record(self, *names):
         """Rewrite the manifest, after listing ``names`` among the files written outside the runs."""
