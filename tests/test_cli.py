@@ -1,4 +1,5 @@
 import json
+import os
 import subprocess
 import sys
 
@@ -72,6 +73,9 @@ def test_run_writes_summary_series_and_figures(tmp_path, capsys):
         (["run", "paper-tracking", "--set", "force.profile=table"], "force.times"),
         (["run", "paper-tracking", "--set", "desired_position=[0.1]"], "desired_position"),
         (["run", "paper-tracking", "--set", "disturbance.sample_rate=0"], "disturbance.sample_rate"),
+        (["run", "paper-tracking", "--workers", "0"], "--workers"),
+        (["run", "paper-tracking", "--workers", str((os.cpu_count() or 1) + 1)], "--workers"),
+        (["run", "paper-tracking", "--workers", "2", "--record", "run.html"], "--workers"),
     ],
 )
 def test_bad_input_exits_2_naming_the_field(argv, field, capsys, tmp_path):
