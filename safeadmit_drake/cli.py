@@ -154,7 +154,7 @@ def _run(args):
 
             try:
                 with sweep_workers.interrupt_on_signals():
-                    failures = _run_in_workers(scenario, writer, workers)
+                    failures = _run_in_workers(scenario, writer, workers)  # and writer.finish()
             except sweep_workers.Interrupted as interruption:
                 writer.remove_temporary()  # the files of the runs still running
                 print(
@@ -165,7 +165,7 @@ def _run(args):
                 return interruption.exit_status
         else:
             failures = _run_here(scenario, writer, args)
-        writer.finish()
+            writer.finish()
     print(format_table(list(writer.summary["runs"].items())), end="")
     print(f"wrote {writer.out}/summary.json")
     for controller, failure in failures:
@@ -198,18 +198,18 @@ def _run_here(scenario, writer, args):
 def _run_in_workers(scenario, writer, workers):
     """Simulate the controllers in up to ``workers`` processes, writing each run as it arrives.
 
-    Each worker also summarizes its run and draws its figures; the runs keep
-    the scenario's order in every output. Returns the ``(controller,
-    failure)`` pairs in that order.
+    Each worker also summarizes its run and draws its figures, and at the
+    end the two comparison figures are drawn there side by side
+    (``writer.finish``); the runs keep the scenario's order in every output.
+    Returns the ``(controller, failure)`` pairs in that order.
     """
     import concurrent.futures
 
     from safeadmit_drake import sweep_workers
-    from safeadmit_drake.reporting import simulate_and_render
-    from safeadmit_drake.scenarios import dump_scenario
+    from safeadmit_drake.reporting import PortableScenario, simulate_and_render
 
     controllers = scenario.controllers
-    text = dump_scenario(scenario)
+    portable = PortableScenario(scenario)
     processes = min(workers, len(controllers))
     print(
         f"running {scenario.name}: {', '.join(controllers)} ({scenario.duration:g} s) "
@@ -219,7 +219,7 @@ def _run_in_workers(scenario, writer, workers):
     failures = {}
     with sweep_workers.process_executor(processes) as pool:
         futures = {
-            pool.submit(simulate_and_render, writer.out, text, controller): position
+            pool.submit(simulate_and_render, writer.out, portable, controller): position
             for position, controller in enumerate(controllers)
         }
         for future in concurrent.futures.as_completed(futures):
@@ -229,6 +229,7 @@ def _run_in_workers(scenario, writer, workers):
             print(f"{rendered.controller} {status} ({rendered.entry['wall_time_s']:.1f} s)", flush=True)
             if rendered.failure is not None:
                 failures[futures[future]] = (rendered.controller, rendered.failure)
+        writer.finish(executor=pool)
     return [failures[position] for position in sorted(failures)]
 
 

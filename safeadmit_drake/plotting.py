@@ -97,6 +97,12 @@ def plot_forces(result, path):
 
 def plot_comparison(results, scenario, path_trajectory, path_control):
     """x-axis trajectories and control inputs of several controllers."""
+    plot_comparison_trajectories(results, scenario, path_trajectory)
+    plot_comparison_control(results, path_control)
+
+
+def plot_comparison_trajectories(results, scenario, path):
+    """ξ_1 of several controllers, and the bound k_c1."""
     xi_d = np.asarray(scenario.desired_position)
     bound = _bound(scenario)
     fig, ax = plt.subplots(figsize=(8, 3.5))
@@ -108,13 +114,17 @@ def plot_comparison(results, scenario, path_trajectory, path_control):
     ax.set_ylabel(f"ξ1 ({results[0].task_unit})")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path_trajectory, dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def plot_comparison_control(results, path):
+    """The joint torques of several controllers, one panel each."""
     fig, axes = plt.subplots(len(results), 1, sharex=True, figsize=(8, 2 * len(results)), squeeze=False)
     for ax, result in zip(axes[:, 0], results, strict=True):
         ax.plot(result.time, result.signals["actuation"], lw=0.7)
         ax.set_ylabel(f"{result.controller}\nτ (N m)")
     axes[-1, 0].set_xlabel("time (s)")
     fig.tight_layout()
-    fig.savefig(path_control, dpi=120)
+    fig.savefig(path, dpi=120)
     plt.close(fig)

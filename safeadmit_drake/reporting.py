@@ -21,6 +21,7 @@ comparison figures and the manifest in that order whatever order the runs
 arrive in.
 """
 
+import copy
 import csv
 import dataclasses
 import io
@@ -40,6 +41,8 @@ from safeadmit_drake.scenarios import dump_scenario
 
 TABLE_COLUMNS = SCALAR_METRICS
 MANIFEST_NAME = "manifest.json"
+COMPARISON_FIGURES = ("comparison_trajectories.png", "comparison_control.png")
+"""The figures of several finished runs together, written by :meth:`RunWriter.finish`."""
 
 
 def strict_json(value, path="", reasons=None):
@@ -128,23 +131,68 @@ def render_run(out_dir, scenario, result):
     return RenderedRun(name, entry, staged, _series_only(result))
 
 
-def simulate_and_render(out_dir, scenario_text, controller):
-    """Simulate one controller of the scenario given as its YAML text, then :func:`render_run`.
+def simulate_and_render(out_dir, scenario, controller):
+    """Simulate one controller of ``scenario``, then :func:`render_run`.
 
-    Made for a worker process: its arguments and its result pickle, and it
-    imports the simulator only when called. The scenario is loaded from
-    ``scenario_text`` (:func:`~safeadmit_drake.scenarios.dump_scenario` of
-    the caller's), since its simulator settings do not pickle.
+    Made for a worker process: give it the scenario as a
+    :class:`PortableScenario`; its result pickles, and it imports the
+    simulator only when called.
     """
-    from safeadmit_drake.scenarios import load_scenario
     from safeadmit_drake.simulate import simulate
 
+    scenario = _unwrapped(scenario)
     try:
-        scenario = load_scenario(scenario_text)
         result = simulate(scenario, controller)
     except ScenarioError as error:
         raise _PicklableScenarioError(error.field, error.message) from None
     return render_run(out_dir, scenario, result)
+
+
+def render_comparison_figure(out_dir, scenario, results, name):
+    """Draw the comparison figure ``name`` of :data:`COMPARISON_FIGURES` under a temporary name.
+
+    ``results`` are the finished runs in their order, ``scenario`` a
+    Scenario or :class:`PortableScenario`. Returns ``(name, temporary
+    name)``, for :meth:`RunWriter.finish`.
+    """
+    scenario = _unwrapped(scenario)
+    tmp = _temporary_path(pathlib.Path(out_dir) / name, next(_RENDER_SERIALS))
+    try:
+        if name == COMPARISON_FIGURES[0]:
+            plotting.plot_comparison_trajectories(results, scenario, tmp)
+        else:
+            plotting.plot_comparison_control(results, tmp)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return name, tmp.name
+
+
+class PortableScenario:
+    """A scenario that pickles whole, to send to a worker process.
+
+    Drake's ``SimulatorConfig`` does not pickle; it travels as its fields
+    and is rebuilt on arrival. ``scenario`` is the scenario itself.
+    """
+
+    def __init__(self, scenario):
+        self.scenario = scenario
+
+    def __reduce__(self):
+        simulator = self.scenario.simulator
+        fields = {field.name: getattr(simulator, field.name) for field in type(simulator).__fields__}
+        bare = copy.copy(self.scenario)
+        bare.simulator = None
+        return _rebuilt_scenario, (bare, type(simulator), fields)
+
+
+def _rebuilt_scenario(bare, simulator_type, fields):
+    bare.simulator = simulator_type(**fields)
+    return PortableScenario(bare)
+
+
+def _unwrapped(scenario):
+    return scenario.scenario if isinstance(scenario, PortableScenario) else scenario
 
 
 class _PicklableScenarioError(ScenarioError):
@@ -203,7 +251,10 @@ class RunWriter:
     @property
     def results(self):
         """The added runs' results (resampled series only), in the order of their positions."""
-        return [self._runs[position].result for position in sorted(self._runs)]
+        return [run.result for run in self._ordered_runs()]
+
+    def _ordered_runs(self):
+        return [self._runs[position] for position in sorted(self._runs)]
 
     def add(self, result):
         """Write one controller's time series, figures and summary entry; return the entry."""
@@ -224,27 +275,33 @@ class RunWriter:
         self._record()
         for final, tmp in rendered.staged:
             os.replace(self.out / tmp, self.out / final)
-        runs = [self._runs[position] for position in sorted(self._runs)]
-        self.summary["runs"] = {run.controller: run.entry for run in runs}
+        self.summary["runs"] = {run.controller: run.entry for run in self._ordered_runs()}
         self._write("summary.json", lambda tmp: tmp.write_text(_dumps(self.summary)))
         return rendered.entry
 
-    def finish(self):
-        """Write the comparison table and, for several finished controllers, comparison figures."""
+    def finish(self, executor=None):
+        """Write the comparison table and, for several finished controllers, comparison figures.
+
+        With an ``executor`` (a ``concurrent.futures`` one), the figures are
+        drawn there, one task each, while the tables are written here.
+        """
         rows = list(self.summary["runs"].items())
+        finished = [run.result for run in self._ordered_runs() if run.entry["status"] == "completed"]
+        figures = []
+        if len(finished) > 1:
+            self._record("comparison.csv", "comparison.md", *COMPARISON_FIGURES)
+            if executor is None:
+                figures = [render_comparison_figure(self.out, self.scenario, finished, name)
+                           for name in COMPARISON_FIGURES]
+            else:
+                scenario = PortableScenario(self.scenario)
+                figures = [executor.submit(render_comparison_figure, self.out, scenario, finished, name)
+                           for name in COMPARISON_FIGURES]
         self._write("comparison.csv", lambda tmp: tmp.write_text(_comparison_csv(rows)))
         self._write("comparison.md", lambda tmp: tmp.write_text(format_table(rows)))
-        finished = [
-            self._runs[position].result
-            for position in sorted(self._runs)
-            if self._runs[position].entry["status"] == "completed"
-        ]
-        if len(finished) > 1:
-            names = ("comparison_trajectories.png", "comparison_control.png")
-            self._record(*names)
-            with atomic_path(self.out / names[0]) as trajectories:
-                with atomic_path(self.out / names[1]) as control:
-                    plotting.plot_comparison(finished, self.scenario, trajectories, control)
+        for figure in figures:
+            name, tmp = figure if executor is None else figure.result()
+            os.replace(self.out / tmp, self.out / name)
 
     def remove_temporary(self):
         """Remove the temporary files in the folder, such as those of runs that never arrived."""

@@ -14,9 +14,9 @@ import pytest
 
 from safeadmit_drake.cli import main
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.reporting import RunWriter, _PicklableScenarioError, render_run
+from safeadmit_drake.reporting import PortableScenario, RunWriter, _PicklableScenarioError, render_run
 from safeadmit_drake.results_folder import LOCK_NAME
-from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.scenarios import dump_scenario, load_scenario
 from safeadmit_drake.simulate import simulate
 
 SCENARIO = "paper-comparison-tight"
@@ -85,6 +85,15 @@ def test_runs_added_in_any_order_write_the_files_of_runs_added_in_order(tmp_path
     assert files == sorted(path.name for path in shuffled.out.iterdir())
     for name in files:
         assert (shuffled.out / name).read_bytes() == (in_order.out / name).read_bytes(), name
+
+
+@pytest.mark.parametrize("name", ["paper-comparison-tight", "hardware-single-link"])
+def test_a_scenario_reaches_a_worker_whole(name):
+    overrides = ["simulator.accuracy=1e-4", "simulator.integration_scheme=radau3"]
+    scenario = load_scenario(name, overrides=overrides)
+    arrived = pickle.loads(pickle.dumps(PortableScenario(scenario))).scenario
+    assert dump_scenario(arrived) == dump_scenario(scenario)
+    assert scenario.simulator is not None  # the sender's scenario keeps its simulator settings
 
 
 def test_a_design_error_in_a_worker_reaches_the_parent_as_a_scenario_error():
