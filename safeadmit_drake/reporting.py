@@ -44,6 +44,9 @@ MANIFEST_NAME = "manifest.json"
 COMPARISON_FIGURES = ("comparison_trajectories.png", "comparison_control.png")
 """The figures of several finished runs together, written by :meth:`RunWriter.finish`."""
 
+_RENDER_SERIALS = itertools.count()
+"""Numbers the temporary files of this process's renderings (:func:`_temporary_path`)."""
+
 
 def strict_json(value, path="", reasons=None):
     """``value`` with every non-finite float replaced by None; ``reasons[path] = "nan"`` etc."""
@@ -202,9 +205,6 @@ class _PicklableScenarioError(ScenarioError):
         return ScenarioError, (self.field, self.message)
 
 
-_RENDER_SERIALS = itertools.count()
-
-
 def _temporary_path(path, serial):
     """A temporary name beside ``path``, of this process and its ``serial``-th :func:`render_run`.
 
@@ -245,7 +245,7 @@ class RunWriter:
         self.scenario = scenario
         self.summary = {"scenario": scenario.name, "runs": {}}
         self._runs = {}  # position -> RenderedRun
-        self._finish_files = []
+        self._writer_files = []
         self._write("scenario.yaml", lambda tmp: tmp.write_text(dump_scenario(scenario)))
 
     @property
@@ -321,8 +321,8 @@ class RunWriter:
             write(tmp)
 
     def _record(self, *names):
-        """Rewrite the manifest, after listing ``names`` among the files written outside the runs."""
-        self._finish_files.extend(name for name in names if name not in self._finish_files)
+        """Rewrite the manifest, after listing ``names`` among the files the writer makes itself."""
+        self._writer_files.extend(name for name in names if name not in self._writer_files)
         manifest = {"scenario": self.scenario.name, "files": self.files}
         atomic_write_text(self.out / MANIFEST_NAME, json.dumps(manifest, indent=2))
 
@@ -334,12 +334,12 @@ class RunWriter:
         position, writes them: ``scenario.yaml``, each run's files with
         ``summary.json`` after the first run's, then the comparison files.
         """
-        ordered = [name for name in self._finish_files if name == "scenario.yaml"]
+        ordered = [name for name in self._writer_files if name == "scenario.yaml"]
         for i, position in enumerate(sorted(self._runs)):
             ordered += [final for final, _ in self._runs[position].staged]
-            if i == 0 and "summary.json" in self._finish_files:
+            if i == 0 and "summary.json" in self._writer_files:
                 ordered.append("summary.json")
-        ordered += [name for name in self._finish_files if name not in ("scenario.yaml", "summary.json")]
+        ordered += [name for name in self._writer_files if name not in ("scenario.yaml", "summary.json")]
         return list(dict.fromkeys(ordered))
 
 
