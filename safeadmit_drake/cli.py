@@ -213,7 +213,7 @@ def _run_in_workers(scenario, writer, workers):
     processes = min(workers, len(controllers))
     print(
         f"running {scenario.name}: {', '.join(controllers)} ({scenario.duration:g} s) "
-        f"in {processes} processes ...",
+        f"in {processes} process{'es' if processes > 1 else ''} ...",
         flush=True,
     )
     failures = {}
