@@ -3,7 +3,6 @@
 import csv
 import json
 import os
-import pathlib
 import pickle
 import signal
 import subprocess
@@ -11,6 +10,7 @@ import sys
 import time
 
 import pytest
+from process_tree import children, still_running
 
 from safeadmit_drake.cli import main
 from safeadmit_drake.errors import ScenarioError
@@ -103,32 +103,6 @@ def test_a_design_error_in_a_worker_reaches_the_parent_as_a_scenario_error():
     assert str(error) == "proposed.stiff: the A_2 condition fails"
 
 
-def _stat(pid):
-    """The fields of ``/proc/PID/stat`` after the command name, or None when there is no such process."""
-    try:
-        return pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except (OSError, IndexError):
-        return None
-
-
-def _children(pid):
-    return [
-        int(entry.name)
-        for entry in pathlib.Path("/proc").iterdir()
-        if entry.name.isdigit() and (fields := _stat(entry.name)) is not None and int(fields[1]) == pid
-    ]
-
-
-def _running(pids, timeout):
-    """The processes of ``pids`` still running (not ended, not zombies) after up to ``timeout`` s."""
-    deadline = time.monotonic() + timeout
-    while True:
-        running = [pid for pid in pids if (_stat(pid) or ["Z"])[0] != "Z"]
-        if not running or time.monotonic() > deadline:
-            return running
-        time.sleep(0.05)
-
-
 def _finished_runs(out):
     try:
         return list(json.loads((out / "summary.json").read_text())["runs"])
@@ -160,7 +134,7 @@ def test_an_interrupted_parallel_run_keeps_the_finished_runs(tmp_path, signum, s
         assert process.poll() is None, process.stderr.read()
         assert time.monotonic() < deadline, "no run finished"
         time.sleep(0.02)
-    workers = _children(process.pid)
+    workers = children(process.pid)
     assert len(workers) == 2
     (os.killpg if to_group else os.kill)(process.pid, signum)
     assert process.wait(timeout=30) == status
@@ -172,7 +146,7 @@ def test_an_interrupted_parallel_run_keeps_the_finished_runs(tmp_path, signum, s
         f"safeadmit: interrupted by {signal.Signals(signum).name}; {len(finished)} of {len(CONTROLLERS)} "
         f"runs finished, in {out}/summary.json\n"
     )
-    assert _running(workers, timeout=2.0) == []
+    assert still_running(workers, timeout=2.0) == []
     listed = json.loads((out / "manifest.json").read_text())["files"]
     for name in finished:
         for suffix in (".npz", "_tracking.png", "_forces.png"):

@@ -2,13 +2,13 @@
 
 import csv
 import os
-import pathlib
 import signal
 import subprocess
 import sys
 import time
 
 import pytest
+from process_tree import children, still_running
 
 from safeadmit_drake import sweep, sweep_workers
 from safeadmit_drake.cli import main
@@ -44,35 +44,6 @@ def _wait_for_a_row(out, process, timeout=60):
         time.sleep(0.02)
 
 
-def _stat(pid):
-    """The fields of ``/proc/PID/stat`` after the command name, or None when there is no such process."""
-    try:
-        return pathlib.Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except (OSError, IndexError):
-        return None
-
-
-def _children(pid):
-    """The processes whose parent is ``pid``."""
-    children = []
-    for entry in pathlib.Path("/proc").iterdir():
-        if entry.name.isdigit():
-            fields = _stat(entry.name)
-            if fields is not None and int(fields[1]) == pid:
-                children.append(int(entry.name))
-    return children
-
-
-def _still_running(pids, timeout=5.0):
-    """The processes of ``pids`` still running (not ended, not zombies) after up to ``timeout`` s."""
-    deadline = time.monotonic() + timeout
-    while True:
-        running = [pid for pid in pids if (_stat(pid) or ["Z"])[0] != "Z"]
-        if not running or time.monotonic() > deadline:
-            return running
-        time.sleep(0.05)
-
-
 def _check_resumed(out, finished):
     """Run the same command again; every point then has one row and the finished ones are unchanged."""
     assert main([*ARGS, "--out", str(out), "--workers", "2"]) == 0
@@ -94,7 +65,7 @@ def test_a_signal_stops_the_sweep_and_every_worker(tmp_path, signum, status, to_
     out = tmp_path / "sweep"
     process = _start(out, "--workers", "2", new_session=to_group)
     _wait_for_a_row(out, process)
-    workers = _children(process.pid)
+    workers = children(process.pid)
     assert len(workers) == 2
     (os.killpg if to_group else os.kill)(process.pid, signum)
     assert process.wait(timeout=30) == status
@@ -104,7 +75,7 @@ def test_a_signal_stops_the_sweep_and_every_worker(tmp_path, signum, status, to_
         f"safeadmit: interrupted by {signal.Signals(signum).name}; {len(finished)} of {POINTS} points "
         f"finished, in {out / sweep.CSV_NAME}; run the same command to resume\n"
     )
-    assert _still_running(workers, timeout=1.0) == []
+    assert still_running(workers, timeout=1.0) == []
     _check_resumed(out, finished)
 
 
@@ -112,11 +83,11 @@ def test_a_killed_sweep_leaves_no_worker_and_resumes(tmp_path):
     out = tmp_path / "sweep"
     process = _start(out, "--workers", "2")
     _wait_for_a_row(out, process)
-    workers = _children(process.pid)
+    workers = children(process.pid)
     assert len(workers) == 2
     process.kill()
     assert process.wait(timeout=10) == -signal.SIGKILL
-    assert _still_running(workers) == []
+    assert still_running(workers) == []
     finished = {row["key"]: row for row in _rows(out)}
     assert 1 <= len(finished) < POINTS
     _check_resumed(out, finished)
@@ -179,8 +150,8 @@ def test_without_prctl_a_worker_still_ends_with_its_parent():
     )
     process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     assert process.stdout.readline() == "started\n"
-    workers = _children(process.pid)
+    workers = children(process.pid)
     assert len(workers) == 1
     process.kill()
     process.wait(timeout=10)
-    assert _still_running(workers, timeout=2 + 2 * sweep_workers.PARENT_POLL_S) == []
+    assert still_running(workers, timeout=2 + 2 * sweep_workers.PARENT_POLL_S) == []
