@@ -48,7 +48,8 @@ def active_gain(estimates, mode):
     mode : array_like, shape (m,)
         Mode ``p_i ∈ {1, 2}`` of each axis.
     """
-    return estimates[_active_rows(mode)]
+    estimates = np.asarray(estimates)
+    return estimates.reshape(-1)[active_entries(mode)].reshape(estimates.shape[1:])
 
 
 def active_entries(mode):
@@ -66,17 +67,6 @@ def _entries_of_modes(modes):
     m = len(modes)
     n = 2 * m
     return np.concatenate([(int(p) - 1) * m * n + i * n + np.arange(n) for i, p in enumerate(modes)])
-
-
-def _active_rows(mode):
-    """Index ``(p_i - 1, i)`` of each axis's row in the stacked ``[K_1, K_2]``."""
-    return _rows_of_modes(tuple(mode.tolist() if isinstance(mode, np.ndarray) else mode))
-
-
-@functools.cache
-def _rows_of_modes(modes):
-    """:func:`_active_rows` of a tuple of modes (there are ``2^m`` of them)."""
-    return np.array([int(p) for p in modes]) - 1, np.arange(len(modes))
 
 
 def per_axis_lyapunov(P_axis, m):

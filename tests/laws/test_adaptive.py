@@ -81,4 +81,6 @@ def test_active_entries_pick_the_applied_gain_from_the_flat_estimates(m):
     estimates = np.arange(2 * m * 2 * m, dtype=float).reshape(2, m, 2 * m)
     for mode in itertools.product((1.0, 2.0), repeat=m):
         picked = estimates.ravel()[active_entries(np.array(mode))]
-        np.testing.assert_array_equal(picked, active_gain(estimates, mode).ravel())
+        rows = np.stack([estimates[int(p) - 1, i] for i, p in enumerate(mode)])  # row i of K_{p_i}
+        np.testing.assert_array_equal(picked, rows.ravel())
+        np.testing.assert_array_equal(active_gain(estimates, mode), rows)
