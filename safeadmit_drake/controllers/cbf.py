@@ -97,7 +97,7 @@ class CbfController(BaselineController):
 
     def _calc_command(self, context):
         xi_r, xi_r_dot, accel = self._reference.Eval(context)
-        kin, _ = self._kinematics.Eval(context)
+        kin = self._kinematics(context)
         return accel + self._kd * (xi_r_dot - kin.velocity) + self._kp * (xi_r - kin.position)
 
 

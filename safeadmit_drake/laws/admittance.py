@@ -104,6 +104,16 @@ def admittance_command(e, e_dot, u_c, mass, damping, stiffness, xi_d_ddot=0.0):
     return xi_d_ddot - (np.asarray(damping) * e_dot + np.asarray(stiffness) * e - u_c) / mass
 
 
+def axis_admittance_command(e, e_dot, u_c, mass, damping, stiffness):
+    """:func:`admittance_command` with ``ξ̈_d = 0`` on lists of Python floats, axis by axis.
+
+    The same operations in the same order, so the same rounding; the
+    per-evaluation path of the invariance controller.
+    """
+    axes = zip(e, e_dot, u_c, mass, damping, stiffness, strict=True)
+    return [0.0 - (d * e_i_dot + k * e_i - u_i) / m_i for e_i, e_i_dot, u_i, m_i, d, k in axes]
+
+
 def admittance_reference_acceleration(e_m, e_m_dot, f_ext, mass, damping, stiffness):
     """``ë_m = M_a⁻¹(f_ext - D_a ė_m - K_a e_m)`` of the plain admittance reference.
 

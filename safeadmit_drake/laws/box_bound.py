@@ -42,10 +42,11 @@ class BoxBound:
 
     def evaluate_axis(self, t, i):
         """``(k_c, k̇_c, k̈_c)`` of axis ``i`` as Python floats (the fast scalar path)."""
-        offset, a, w, phase = self._axis_parameters[i]
-        angle = w * t + phase
-        s, c = math.sin(angle), math.cos(angle)
-        return offset + a * s, a * w * c, -a * w * w * s
+        return _axis_values(t, *self._axis_parameters[i])
+
+    def evaluate_axes(self, t):
+        """``(k_c, k̇_c, k̈_c)`` at ``t``, each a tuple of Python floats with one entry per axis."""
+        return tuple(zip(*(_axis_values(t, *axis) for axis in self._axis_parameters), strict=True))
 
     @functools.cached_property
     def _axis_parameters(self):
@@ -56,6 +57,13 @@ class BoxBound:
     def minimum(self):
         """Smallest half-width over all time, per axis."""
         return self.offset - np.abs(self.amplitude)
+
+
+def _axis_values(t, offset, a, w, phase):
+    """``(k_c, k̇_c, k̈_c)`` of one axis at ``t``, on Python floats."""
+    angle = w * t + phase
+    s, c = math.sin(angle), math.cos(angle)
+    return offset + a * s, a * w * c, -a * w * w * s
 
 
 def box_constraint_values(xi, k):

@@ -75,9 +75,6 @@ def box_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma):
 def invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_back, blend_band=None):
     """The invariance-controlled input ``u`` of the module docstring.
 
-    Evaluated axis by axis on Python floats: the axes are few (at most 3)
-    and independent, and the law runs at every derivative evaluation.
-
     Parameters
     ----------
     u_nom : array_like, shape (m,)
@@ -97,10 +94,20 @@ def invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_ba
     -------
     InvarianceTerms
     """
-    phi_upper, phi_lower = _axis_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma)
-    u = []
-    axes = zip(_floats(u_nom), _floats(k_c_ddot), phi_upper, phi_lower, strict=True)
-    for u_i, k_ddot, phi_u, phi_l in axes:
+    values = (u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot)
+    u, phi_upper, phi_lower = axis_invariance_command(*map(_floats, values), gamma, pull_back, blend_band)
+    return InvarianceTerms(u=np.array(u), phi_upper=np.array(phi_upper), phi_lower=np.array(phi_lower))
+
+
+def axis_invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_back, blend_band=None):
+    """:func:`invariance_command` on lists of Python floats, axis by axis: ``(u, Φ_upper, Φ_lower)`` lists.
+
+    The per-evaluation path of the continuous controller: the axes are few
+    (at most 3) and independent, and no array is made.
+    """
+    u, phi_upper, phi_lower = [], [], []
+    for u_i, x, x_dot, k, k_dot, k_ddot in zip(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, strict=True):
+        phi_u, phi_l = _axis_phi(x, x_dot, k, k_dot, gamma)
         upper_limit = gamma + k_ddot - pull_back * max(phi_u, 0.0)
         lower_limit = -gamma - k_ddot + pull_back * max(phi_l, 0.0)
         if blend_band is None:
@@ -114,7 +121,9 @@ def invariance_command(u_nom, xi, xi_dot, k_c, k_c_dot, k_c_ddot, gamma, pull_ba
             u_i = u_i + weight_upper * (min(u_i, upper_limit) - u_i)
             u_i = u_i + weight_lower * (max(u_i, lower_limit) - u_i)
         u.append(u_i)
-    return InvarianceTerms(u=np.array(u), phi_upper=np.array(phi_upper), phi_lower=np.array(phi_lower))
+        phi_upper.append(phi_u)
+        phi_lower.append(phi_l)
+    return u, phi_upper, phi_lower
 
 
 def _floats(values):
@@ -124,8 +133,12 @@ def _floats(values):
 
 def _axis_invariance_values(xi, xi_dot, k_c, k_c_dot, gamma):
     """Lists of the upper and lower Φ per axis."""
-    phi_upper, phi_lower = [], []
-    for x, x_dot, k, k_dot in zip(_floats(xi), _floats(xi_dot), _floats(k_c), _floats(k_c_dot), strict=True):
-        phi_upper.append(invariance_function(x - k, x_dot - k_dot, gamma))
-        phi_lower.append(invariance_function(-x - k, -x_dot - k_dot, gamma))
-    return phi_upper, phi_lower
+    values = map(_floats, (xi, xi_dot, k_c, k_c_dot))
+    pairs = [_axis_phi(x, x_dot, k, k_dot, gamma) for x, x_dot, k, k_dot in zip(*values, strict=True)]
+    return [upper for upper, _ in pairs], [lower for _, lower in pairs]
+
+
+def _axis_phi(x, x_dot, k, k_dot, gamma):
+    """Φ of one axis's upper constraint ``ξ - k_c`` and lower one ``-ξ - k_c`` (eq.Phidef)."""
+    upper = invariance_function(x - k, x_dot - k_dot, gamma)
+    return upper, invariance_function(-x - k, -x_dot - k_dot, gamma)

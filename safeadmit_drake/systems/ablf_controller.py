@@ -76,7 +76,7 @@ class AblfController(BaselineController):
         self._declare_clip_counter(lambda context: self._terms.Eval(context).clipped)
 
     def _calc_terms(self, context):
-        kin, _ = self._kinematics.Eval(context)
+        kin = self._kinematics(context)
         xi_r, xi_r_dot, xi_r_ddot = self._reference.Eval(context)
         k, k_dot, k_ddot = self._bound.evaluate(context.get_time())
         return ablf_command(

@@ -12,6 +12,14 @@ from ``E_m(0) = 0`` (the arm starts at rest at ``ξ_d``), optionally passes
 computes a task acceleration ``u`` by its own law, and applies it by the
 computed torque of eq.controlinput, so that ``ξ̈ = u`` up to the
 unmeasured disturbance.
+
+The command and the computed torque are kept for the last few points
+(time, state, inputs) they were asked at
+(:class:`~safeadmit_drake.recent_values.RecentValues`), and the
+kinematics for the last few plant states (in the
+:class:`~safeadmit_drake.task_space.TaskSpaceModel`): the integrator asks
+again at the start of every retried step, which Drake's cache, invalidated
+by setting the state, cannot answer.
 """
 
 import numpy as np
@@ -20,7 +28,11 @@ from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
 from safeadmit_drake.laws.admittance import admittance_reference_acceleration
 from safeadmit_drake.laws.soft_clip import soft_clip
+from safeadmit_drake.recent_values import RecentValues
 from safeadmit_drake.task_space import TaskSpaceModel
+
+RECENT_POINTS = 4
+"""How many points' commands a controller keeps: a retried step's start is three evaluations back."""
 
 
 class BaselineController(LeafSystem):
@@ -78,12 +90,9 @@ class BaselineController(LeafSystem):
         self._x = self.DeclareVectorInputPort("plant_state", 2 * n)
         self._f = self.DeclareVectorInputPort("interaction_force", m)
         state_index = self.DeclareContinuousState(m, m, 0)
-        self._kinematics = self._declare_cache("task_space_kinematics", self._calc_kinematics, (self._x,))
+        self._recent_commands = RecentValues(RECENT_POINTS)
         self._reference = self._declare_cache(
             "tracked_reference", self._calc_reference, (self._f,), [self.time_ticket(), self.xc_ticket()]
-        )
-        self._command = self._declare_cache(
-            "task_command", self._calc_command, (), [self.all_sources_ticket()]
         )
         self.DeclareVectorOutputPort(
             "actuation", n, self._calc_actuation, prerequisites_of_calc={self.all_sources_ticket()}
@@ -94,7 +103,7 @@ class BaselineController(LeafSystem):
         self.DeclareVectorOutputPort(
             "task_command",
             m,
-            lambda context, output: output.SetFromVector(self._command.Eval(context)),
+            lambda context, output: output.SetFromVector(self._point_terms(context)[0]),
             prerequisites_of_calc={self.all_sources_ticket()},
         )
         self.DeclareStateOutputPort("admittance_state", state_index)
@@ -136,16 +145,18 @@ class BaselineController(LeafSystem):
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
         accel = self._admittance_acceleration(context, x)
-        derivatives.get_mutable_vector().SetFromVector(np.concatenate([x[self._m :], accel]))
+        x[: self._m] = x[self._m :]
+        x[self._m :] = accel
+        derivatives.get_mutable_vector().SetFromVector(x)
 
     def _admittance_acceleration(self, context, x):
         """``ë_m`` of the plain admittance reference at ``E_m = x`` (eq.admittance)."""
         m, f = self._m, self._f.Eval(context)
         return admittance_reference_acceleration(x[:m], x[m:], f, self._mass, self._damping, self._stiffness)
 
-    def _calc_kinematics(self, context):
-        kin = self._model.evaluate(self._x.Eval(context))
-        return kin, np.concatenate([kin.position - self._xi_d, kin.velocity])
+    def _kinematics(self, context):
+        """The :class:`~safeadmit_drake.task_space.TaskSpaceState` at ``context``'s plant state."""
+        return self._model.evaluate(self._x.Eval(context))
 
     def _calc_reference(self, context):
         """``(ξ_r, ξ̇_r, ξ̈_r)``: ``ξ_m`` and its derivatives, soft-clipped if asked."""
@@ -162,13 +173,30 @@ class BaselineController(LeafSystem):
         """Task acceleration ``u`` (m) at ``context``; defined by each baseline."""
         raise NotImplementedError
 
+    def _point_terms(self, context):
+        """``(u, τ)`` at ``context``: the task command and its computed torque (eq.controlinput)."""
+        x, f = self._x.Eval(context), self._f.Eval(context)
+        groups = range(context.num_discrete_state_groups())
+        point = (
+            context.get_time(),
+            x.tobytes(),
+            f.tobytes(),
+            context.get_continuous_state_vector().CopyToVector().tobytes(),
+            *(context.get_discrete_state(i).value().tobytes() for i in groups),
+        )
+        terms = self._recent_commands.get(point)
+        if terms is None:
+            u = self._calc_command(context)
+            terms = (u, TaskSpaceModel.computed_torque(self._model.evaluate(x), u, f))
+            self._recent_commands.put(point, terms)
+        return terms
+
     def _calc_actuation(self, context, output):
-        kin, _ = self._kinematics.Eval(context)
-        u = self._command.Eval(context)
-        output.SetFromVector(TaskSpaceModel.computed_torque(kin, u, self._f.Eval(context)))
+        output.SetFromVector(self._point_terms(context)[1])
 
     def _calc_task_state(self, context, output):
-        output.SetFromVector(self._kinematics.Eval(context)[1])
+        kin = self._kinematics(context)
+        output.SetFromVector(np.concatenate([kin.position - self._xi_d, kin.velocity]))
 
     def _calc_reference_state(self, context, output):
         xi_r, xi_r_dot, _ = self._reference.Eval(context)

@@ -3,8 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import EventStatus
 
-from safeadmit_drake.laws.admittance import admittance_command
-from safeadmit_drake.laws.invariance_control import box_invariance_values, invariance_command
+from safeadmit_drake.laws.admittance import axis_admittance_command
+from safeadmit_drake.laws.invariance_control import axis_invariance_command, box_invariance_values
 from safeadmit_drake.systems.baseline_controller import BaselineController
 
 
@@ -73,6 +73,9 @@ class InvarianceController(BaselineController):
         self._pull_back = float(pull_back)
         self._margin = float(margin)
         self._blend_band = blend_band
+        self._xi_d_list = self._xi_d.tolist()
+        diagonals = (self._mass, self._damping, self._stiffness)
+        self._admittance_lists = [np.broadcast_to(v, self._m).tolist() for v in diagonals]
         self._held = None
         if sample_period > 0:
             self._held = self.DeclareDiscreteState(np.zeros(self._m))
@@ -86,27 +89,20 @@ class InvarianceController(BaselineController):
 
     def _tightened_bound(self, t):
         """``(k_c - margin, k̇_c, k̈_c)`` at ``t``, per axis as Python floats."""
-        k, k_dot, k_ddot = zip(*(self._bound.evaluate_axis(t, i) for i in range(self._m)), strict=True)
+        k, k_dot, k_ddot = self._bound.evaluate_axes(t)
         return [k_i - self._margin for k_i in k], k_dot, k_ddot
 
     def _law(self, context):
-        kin, E = self._kinematics.Eval(context)
-        m = self._m
-        u_nom = admittance_command(
-            E[:m], E[m:], self._f.Eval(context), self._mass, self._damping, self._stiffness
-        )
+        """``u`` of :func:`~safeadmit_drake.laws.invariance_control.invariance_command`, on Python floats."""
+        kin = self._kinematics(context)
+        xi, xi_dot = kin.position.tolist(), kin.velocity.tolist()
+        e = [x - x_d for x, x_d in zip(xi, self._xi_d_list, strict=True)]
+        u_nom = axis_admittance_command(e, xi_dot, self._f.Eval(context).tolist(), *self._admittance_lists)
         k, k_dot, k_ddot = self._tightened_bound(context.get_time())
-        return invariance_command(
-            u_nom,
-            kin.position,
-            kin.velocity,
-            k,
-            k_dot,
-            k_ddot,
-            self._gamma,
-            self._pull_back,
-            self._blend_band,
-        ).u
+        u, _, _ = axis_invariance_command(
+            u_nom, xi, xi_dot, k, k_dot, k_ddot, self._gamma, self._pull_back, self._blend_band
+        )
+        return u
 
     def _sample(self, context, discrete_state):
         discrete_state.get_mutable_vector(self._held).SetFromVector(self._law(context))
@@ -118,7 +114,7 @@ class InvarianceController(BaselineController):
         return context.get_discrete_state(self._held).CopyToVector()
 
     def _calc_invariance_value(self, context, output):
-        kin, _ = self._kinematics.Eval(context)
+        kin = self._kinematics(context)
         k, k_dot, _ = self._tightened_bound(context.get_time())
         phi_upper, phi_lower = box_invariance_values(kin.position, kin.velocity, k, k_dot, self._gamma)
         output.SetFromVector(np.maximum(phi_upper, phi_lower))

@@ -111,7 +111,7 @@ class PpcController(BaselineController):
         self._declare_clip_counter(lambda context: self._terms.Eval(context).clipped)
 
     def _calc_terms(self, context):
-        kin, _ = self._kinematics.Eval(context)
+        kin = self._kinematics(context)
         xi_r, xi_r_dot, xi_r_ddot = self._reference.Eval(context)
         rho, rho_dot, rho_ddot = performance_function(context.get_time(), *self._funnel_parameters)
         return ppc_command(

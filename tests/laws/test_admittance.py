@@ -6,6 +6,7 @@ from safeadmit_drake.laws.admittance import (
     admittance_command,
     admittance_matrices,
     admittance_reference_acceleration,
+    axis_admittance_command,
     input_matrix,
     matching_gain,
     mode_matrix,
@@ -84,3 +85,12 @@ def test_reference_acceleration_is_the_plain_admittance_command():
         accel = admittance_reference_acceleration(e, e_dot, f, M, D, K)
         np.testing.assert_allclose(M * accel + D * e_dot + K * e, f, atol=1e-12)
         np.testing.assert_allclose(accel, admittance_command(e, e_dot, f, M, D, K), rtol=1e-14, atol=1e-15)
+
+
+def test_the_axis_path_of_the_admittance_command_rounds_as_the_array_path():
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        e, e_dot, u_c = rng.normal(size=(3, 3)) * [[0.1], [1.0], [5.0]]
+        mass, damping, stiffness = rng.uniform(0.1, 30.0, size=(3, 3))
+        axes = axis_admittance_command(*(v.tolist() for v in (e, e_dot, u_c, mass, damping, stiffness)))
+        np.testing.assert_array_equal(axes, admittance_command(e, e_dot, u_c, mass, damping, stiffness))

@@ -30,6 +30,13 @@ def test_scalar_path_equals_vector_path(t):
         np.testing.assert_allclose(PAPER.evaluate_axis(t, i), (k[i], k_dot[i], k_ddot[i]), atol=1e-15)
 
 
+@pytest.mark.parametrize("t", [0.0, 0.7, 12.5])
+def test_all_axes_at_once_equal_each_axis(t):
+    bound = BoxBound.from_lists([0.25, 0.35, 0.3], [0.01, 0.0, 0.02], [-0.75, 0.0, 2.0], [0.0, 0.0, 0.5])
+    per_axis = [bound.evaluate_axis(t, i) for i in range(3)]
+    assert bound.evaluate_axes(t) == tuple(zip(*per_axis, strict=True))
+
+
 def test_box_constraint_values_are_upper_then_lower():
     h = box_constraint_values([0.3, -0.1], np.array([0.25, 0.35]))
     np.testing.assert_allclose(h, [[0.05, -0.45], [-0.55, -0.25]])

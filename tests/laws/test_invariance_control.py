@@ -2,7 +2,11 @@ import numpy as np
 import pytest
 
 from safeadmit_drake.laws.admittance import admittance_command
-from safeadmit_drake.laws.invariance_control import box_invariance_values, invariance_command
+from safeadmit_drake.laws.invariance_control import (
+    axis_invariance_command,
+    box_invariance_values,
+    invariance_command,
+)
 
 GAMMA = -2.0
 PULL_BACK = 100.0
@@ -102,3 +106,18 @@ def test_sampled_switch_keeps_the_box_and_chatters(disturbance):
     assert np.max(heights) > -1e-3
     switches = np.count_nonzero(np.diff(corrective.astype(int)))
     assert switches > 100
+
+
+@pytest.mark.parametrize("blend_band", [None, 0.01])
+def test_the_axis_path_returns_the_command_and_both_invariance_values(blend_band):
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        u_nom, xi, xi_dot, k_dot, k_ddot = rng.normal(size=(5, 3)) * [[2.0], [0.2], [0.3], [0.01], [0.01]]
+        k = rng.uniform(0.2, 0.4, size=3)
+        values = [v.tolist() for v in (u_nom, xi, xi_dot, k, k_dot, k_ddot)]
+        u, phi_upper, phi_lower = axis_invariance_command(*values, GAMMA, PULL_BACK, blend_band)
+        terms = invariance_command(u_nom, xi, xi_dot, k, k_dot, k_ddot, GAMMA, PULL_BACK, blend_band)
+        assert isinstance(u, list)
+        np.testing.assert_array_equal(u, terms.u)
+        phi = box_invariance_values(xi, xi_dot, k, k_dot, GAMMA)
+        np.testing.assert_array_equal((phi_upper, phi_lower), phi)

@@ -5,7 +5,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.systems.ablf_controller import AblfController
-from safeadmit_drake.systems.baseline_controller import BaselineController
+from safeadmit_drake.systems.baseline_controller import RECENT_POINTS, BaselineController
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.systems.ppc_controller import PpcController
 
@@ -107,3 +107,64 @@ def test_every_baseline_has_the_base_ports(name):
     task_state = controller.GetOutputPort("task_state").get_index()
     force = controller.GetInputPort("interaction_force").get_index()
     assert not controller.HasDirectFeedthrough(force, task_state)
+
+
+CHANGES = {
+    "time": lambda controller, context, x: context.SetTime(0.41),
+    "plant_state": lambda controller, context, x: controller.GetInputPort("plant_state").FixValue(
+        context, x + [0.0, 0.0, 0.01, 0.0]
+    ),
+    "force": lambda controller, context, x: controller.GetInputPort("interaction_force").FixValue(
+        context, [1.4, -0.3]
+    ),
+    "reference_state": lambda controller, context, x: context.SetContinuousState([0.03, 0.01, 0.13, -0.04]),
+}
+"""A change of each thing the command depends on, from the point of :func:`_fixed`."""
+
+
+def _outputs(controller, context):
+    return [controller.GetOutputPort(port).Eval(context).copy() for port in ("actuation", "task_command")]
+
+
+@pytest.mark.parametrize("change", sorted(CHANGES))
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_the_kept_commands_answer_for_their_own_point_only(name, change):
+    controller, context, x = _fixed(name)
+    _outputs(controller, context)
+    CHANGES[change](controller, context, x)
+    fresh, fresh_context, fresh_x = _fixed(name)
+    CHANGES[change](fresh, fresh_context, fresh_x)
+    for kept, expected in zip(_outputs(controller, context), _outputs(fresh, fresh_context), strict=True):
+        np.testing.assert_array_equal(kept, expected)
+
+
+@pytest.mark.parametrize("others", [1, 2 * RECENT_POINTS])
+@pytest.mark.parametrize("name", sorted(BUILDERS))
+def test_a_point_asked_again_gets_its_own_value(name, others):
+    """Asked again after fewer points than are kept (kept value) or more (computed again)."""
+    controller, context, _ = _fixed(name)
+    first = _outputs(controller, context)
+    for k in range(others):
+        context.SetTime(0.4 + 0.01 * (k + 1))
+        _outputs(controller, context)
+    context.SetTime(0.4)
+    for again, expected in zip(_outputs(controller, context), first, strict=True):
+        np.testing.assert_array_equal(again, expected)
+
+
+def test_the_held_command_of_the_sampled_law_is_part_of_the_point():
+    controller = InvarianceController(
+        TWO_LINK.task_model(), *COMMON, gamma=-2.0, pull_back=100.0, sample_period=1e-3
+    )
+    context = controller.CreateDefaultContext()
+    x = np.r_[TWO_LINK.initial_positions((0.14, 0.21)), 0.1, -0.05]
+    controller.GetInputPort("plant_state").FixValue(context, x)
+    controller.GetInputPort("interaction_force").FixValue(context, [1.5, -0.3])
+    actuation = controller.GetOutputPort("actuation")
+    held_zero = actuation.Eval(context).copy()
+    context.SetDiscreteState(0, [0.5, -0.2])
+    held = actuation.Eval(context).copy()
+    np.testing.assert_array_equal(controller.GetOutputPort("task_command").Eval(context), [0.5, -0.2])
+    assert not np.allclose(held, held_zero)
+    context.SetDiscreteState(0, [0.0, 0.0])
+    np.testing.assert_array_equal(actuation.Eval(context), held_zero)
