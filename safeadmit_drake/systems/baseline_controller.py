@@ -144,9 +144,12 @@ class BaselineController(LeafSystem):
 
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
-        accel = self._admittance_acceleration(context, x)
-        x[: self._m] = x[self._m :]
-        x[self._m :] = accel
+        m = self._m
+        accel = admittance_reference_acceleration(
+            x[:m], x[m:], self._f.Eval(context), self._mass, self._damping, self._stiffness
+        )
+        x[:m] = x[m:]
+        x[m:] = accel
         derivatives.get_mutable_vector().SetFromVector(x)
 
     def _admittance_acceleration(self, context, x):

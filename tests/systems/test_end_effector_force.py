@@ -31,3 +31,18 @@ def test_applied_force_adds_jacobian_transpose_f_to_the_arm():
     vdot = diagram.EvalTimeDerivatives(context).get_vector().CopyToVector()[2:]
     state = TaskSpaceModel(plant).evaluate(np.r_[q, 0, 0])
     np.testing.assert_allclose(state.mass_matrix @ vdot, state.jacobian.T @ force, atol=1e-12)
+
+
+def test_the_spatial_force_follows_its_input_through_the_kept_list():
+    plant = MultibodyPlant(0.0)
+    TWO_LINK.add_to(plant)
+    plant.Finalize()
+    applied = EndEffectorForce(plant, axes=(0, 2))
+    context = applied.CreateDefaultContext()
+    port = applied.GetOutputPort("spatial_force")
+    for f in ([1.5, -0.7], [1.5, -0.7], [0.2, 3.0], [1.5, -0.7]):
+        applied.GetInputPort("force").FixValue(context, f)
+        (force,) = port.Eval(context)
+        np.testing.assert_array_equal(force.F_Bq_W.translational(), [f[0], 0.0, f[1]])
+        np.testing.assert_array_equal(force.F_Bq_W.rotational(), np.zeros(3))
+        assert force.body_index == plant.GetFrameByName("end_effector").body().index()
