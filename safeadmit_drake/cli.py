@@ -198,15 +198,23 @@ def _run_here(scenario, writer, args):
 def _run_in_workers(scenario, writer, workers):
     """Simulate the controllers in up to ``workers`` processes, writing each run as it arrives.
 
-    Each worker also summarizes its run and draws its figures, and at the
-    end the two comparison figures are drawn there side by side
-    (``writer.finish``); the runs keep the scenario's order in every output.
-    Returns the ``(controller, failure)`` pairs in that order.
+    Each worker simulates and summarizes a run; each of its figures, and at
+    the end each comparison figure, is a task of its own, so the figures of
+    the last run and the comparison figures are drawn side by side. A run is
+    added (``writer.add_rendered``) once its figures are drawn, and the runs
+    keep the scenario's order in every output. Returns the ``(controller,
+    failure)`` pairs in that order.
     """
     import concurrent.futures
 
     from safeadmit_drake import sweep_workers
-    from safeadmit_drake.reporting import PortableScenario, simulate_and_render
+    from safeadmit_drake.reporting import (
+        RUN_FIGURES,
+        PortableScenario,
+        render_run_figure,
+        simulate_and_stage,
+        submit_comparison_figures,
+    )
 
     controllers = scenario.controllers
     portable = PortableScenario(scenario)
@@ -216,20 +224,38 @@ def _run_in_workers(scenario, writer, workers):
         f"in {processes} process{'es' if processes > 1 else ''} ...",
         flush=True,
     )
-    failures = {}
+    failures, drawing, completed, comparison = {}, {}, {}, None
     with sweep_workers.process_executor(processes) as pool:
-        futures = {
-            pool.submit(simulate_and_render, writer.out, portable, controller): position
+        runs = {
+            pool.submit(simulate_and_stage, writer.out, portable, controller): position
             for position, controller in enumerate(controllers)
         }
-        for future in concurrent.futures.as_completed(futures):
-            rendered = future.result()
-            writer.add_rendered(rendered, futures[future])
-            status = "failed" if rendered.failure is not None else "finished"
-            print(f"{rendered.controller} {status} ({rendered.entry['wall_time_s']:.1f} s)", flush=True)
-            if rendered.failure is not None:
-                failures[futures[future]] = (rendered.controller, rendered.failure)
-        writer.finish(executor=pool)
+        arrived, pending = 0, set(runs)
+        while pending:
+            done, pending = concurrent.futures.wait(pending, return_when=concurrent.futures.FIRST_COMPLETED)
+            for future in done & runs.keys():
+                position, rendered = runs[future], future.result()
+                arrived += 1
+                status = "failed" if rendered.failure is not None else "finished"
+                print(f"{rendered.controller} {status} ({rendered.entry['wall_time_s']:.1f} s)", flush=True)
+                tasks = []
+                if rendered.failure is not None:
+                    failures[position] = (rendered.controller, rendered.failure)
+                if rendered.entry["status"] == "completed":
+                    completed[position] = rendered.result
+                    tasks = [pool.submit(render_run_figure, writer.out, portable, rendered.result, figure)
+                             for figure in RUN_FIGURES]
+                drawing[position] = (rendered, tasks)
+                pending |= set(tasks)
+                if arrived == len(controllers):  # every series is here: the comparison beside the last run's
+                    series = [completed[i] for i in sorted(completed)]
+                    comparison = submit_comparison_figures(pool, writer.out, scenario, series)
+            for position, (rendered, tasks) in list(drawing.items()):
+                if all(task.done() for task in tasks):
+                    del drawing[position]
+                    rendered.staged += [figure for figure in (task.result() for task in tasks) if figure]
+                    writer.add_rendered(rendered, position)
+        writer.finish(executor=pool, figures=comparison)
     return [failures[position] for position in sorted(failures)]
 
 

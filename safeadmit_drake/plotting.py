@@ -51,9 +51,7 @@ def plot_tracking(result, scenario, path):
         ax.legend(loc="lower right", fontsize=8, ncol=4)
     axes[-1, 0].set_xlabel("time (s)")
     axes[0, 0].set_title(f"{scenario.name}: {result.controller} (shaded: stiff mode)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_admittance_profile(result, scenario, path):
@@ -73,9 +71,7 @@ def plot_admittance_profile(result, scenario, path):
     ax_d.set_xlabel("time (s)")
     ax_k.legend(fontsize=8)
     ax_k.set_title(f"{scenario.name}: variable admittance of the switched MRAC")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
     return True
 
 
@@ -90,9 +86,7 @@ def plot_forces(result, path):
     ax.set_xlabel("time (s)")
     ax.set_ylabel("force (N)")
     ax.legend(fontsize=8, ncol=4)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_comparison(results, scenario, path_trajectory, path_control):
@@ -113,9 +107,7 @@ def plot_comparison_trajectories(results, scenario, path):
     ax.set_xlabel("time (s)")
     ax.set_ylabel(f"ξ1 ({results[0].task_unit})")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def plot_comparison_control(results, path):
@@ -125,6 +117,18 @@ def plot_comparison_control(results, path):
         ax.plot(result.time, result.signals["actuation"], lw=0.7)
         ax.set_ylabel(f"{result.controller}\nτ (N m)")
     axes[-1, 0].set_xlabel("time (s)")
-    fig.tight_layout()
+    _save(fig, path)
+
+
+def _save(fig, path):
+    """Write ``fig`` with fixed margins in inches.
+
+    Fixed margins rather than a layout engine: measuring every text to lay
+    out the figure costs more than drawing it.
+    """
+    width, height = fig.get_size_inches()
+    fig.subplots_adjust(
+        left=0.9 / width, right=1.0 - 0.15 / width, bottom=0.5 / height, top=1.0 - 0.35 / height, hspace=0.15
+    )
     fig.savefig(path, dpi=120)
     plt.close(fig)

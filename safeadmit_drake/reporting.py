@@ -12,11 +12,13 @@ run wrote is refused unless ``overwrite``, which removes its top-level files.
 ``summary.json`` is strict JSON: a number that is not finite is written as
 ``null`` and its path and value are listed in the run's ``null_reasons``.
 
-A run's own files can be made in another process: :func:`render_run` (or
-:func:`simulate_and_render`, which also simulates) writes them under
-temporary names and returns a picklable :class:`RenderedRun`, which
-:meth:`RunWriter.add_rendered` renames into place and records. Given each
-run's position, the writer keeps ``summary.json``, the tables, the
+A run's own files can be made in other processes: :func:`stage_run` (or
+:func:`simulate_and_stage`, which also simulates) summarizes it and writes
+its series under a temporary name, and :func:`render_run_figure` draws
+each of its figures, one task each; :func:`render_run` does all of it
+here. They return a picklable :class:`RenderedRun` and the staged files,
+which :meth:`RunWriter.add_rendered` renames into place and records. Given
+each run's position, the writer keeps ``summary.json``, the tables, the
 comparison figures and the manifest in that order whatever order the runs
 arrive in.
 """
@@ -43,6 +45,8 @@ TABLE_COLUMNS = SCALAR_METRICS
 MANIFEST_NAME = "manifest.json"
 COMPARISON_FIGURES = ("comparison_trajectories.png", "comparison_control.png")
 """The figures of several finished runs together, written by :meth:`RunWriter.finish`."""
+RUN_FIGURES = ("tracking", "admittance", "forces")
+"""A completed run's figures, ``CONTROLLER_FIGURE.png``, in the order the manifest lists them."""
 
 _RENDER_SERIALS = itertools.count()
 """Numbers the temporary files of this process's renderings (:func:`_temporary_path`)."""
@@ -79,8 +83,8 @@ class RenderedRun:
         ``(name, temporary name)`` of each file written, in the folder, in
         the order the manifest lists them.
     result : SimulationResult
-        The run's resampled series only (no per-step record, design or
-        figures): what the comparison figures draw.
+        The run's resampled series and design only (no per-step record or
+        figures of the arm): what its figures and the comparison figures draw.
     """
 
     controller: str
@@ -92,9 +96,14 @@ class RenderedRun:
     def failure(self):
         return self.result.failure
 
+    def remove_staged(self, out_dir):
+        """Remove the files staged so far under their temporary names."""
+        for _, tmp in self.staged:
+            (pathlib.Path(out_dir) / tmp).unlink(missing_ok=True)
 
-def render_run(out_dir, scenario, result):
-    """Summarize ``result`` and write its series and figures into ``out_dir`` under temporary names.
+
+def stage_run(out_dir, scenario, result):
+    """Summarize ``result`` and write its series into ``out_dir`` under a temporary name.
 
     The temporary names are hidden, with this process's id, like those of
     :func:`~safeadmit_drake.results_folder.atomic_path`, so a writer stopped
@@ -104,6 +113,7 @@ def render_run(out_dir, scenario, result):
     Returns
     -------
     RenderedRun
+        Its figures not drawn yet (:func:`render_run_figure`).
     """
     out = pathlib.Path(out_dir)
     name = result.controller
@@ -112,30 +122,64 @@ def render_run(out_dir, scenario, result):
     entry = strict_json(entry, reasons=reasons)
     if reasons:
         entry["null_reasons"] = reasons
-    writes = [(f"{name}.npz", result.save_npz)]
-    if entry["status"] == "completed":
-        writes += [
-            (f"{name}_tracking.png", lambda tmp: plotting.plot_tracking(result, scenario, tmp)),
-            (f"{name}_admittance.png", lambda tmp: plotting.plot_admittance_profile(result, scenario, tmp)),
-            (f"{name}_forces.png", lambda tmp: plotting.plot_forces(result, tmp)),
-        ]
-    serial = next(_RENDER_SERIALS)
-    staged = []
+    final = f"{name}.npz"
+    tmp = _temporary_path(out / final, next(_RENDER_SERIALS))
     try:
-        for final, write in writes:
-            tmp = _temporary_path(out / final, serial)
-            write(tmp)
-            if tmp.exists():
-                staged.append((final, tmp.name))
+        result.save_npz(tmp)
     except BaseException:
-        for final, _ in writes:
-            _temporary_path(out / final, serial).unlink(missing_ok=True)
+        tmp.unlink(missing_ok=True)
         raise
-    return RenderedRun(name, entry, staged, _series_only(result))
+    return RenderedRun(name, entry, [(final, tmp.name)], _series_only(result))
 
 
-def simulate_and_render(out_dir, scenario, controller):
-    """Simulate one controller of ``scenario``, then :func:`render_run`.
+def render_run_figure(out_dir, scenario, result, figure):
+    """Draw the figure ``figure`` of :data:`RUN_FIGURES` of a completed run under a temporary name.
+
+    ``result`` is the run's :class:`~safeadmit_drake.simulate.SimulationResult`
+    or its resampled series (:attr:`RenderedRun.result`), ``scenario`` a
+    Scenario or :class:`PortableScenario`. Returns ``(name, temporary
+    name)``, or None when the run has no such figure (the admittance profile
+    of a controller without adaptive gains).
+    """
+    scenario = _unwrapped(scenario)
+    final = f"{result.controller}_{figure}.png"
+    tmp = _temporary_path(pathlib.Path(out_dir) / final, next(_RENDER_SERIALS))
+    draw = {
+        "tracking": lambda: plotting.plot_tracking(result, scenario, tmp),
+        "admittance": lambda: plotting.plot_admittance_profile(result, scenario, tmp),
+        "forces": lambda: plotting.plot_forces(result, tmp),
+    }[figure]
+    try:
+        draw()
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return (final, tmp.name) if tmp.exists() else None
+
+
+def render_run(out_dir, scenario, result):
+    """:func:`stage_run`, then every figure of :data:`RUN_FIGURES` here, one after another.
+
+    Returns
+    -------
+    RenderedRun
+    """
+    rendered = stage_run(out_dir, scenario, result)
+    if rendered.entry["status"] != "completed":
+        return rendered
+    try:
+        for figure in RUN_FIGURES:
+            staged = render_run_figure(out_dir, scenario, result, figure)
+            if staged is not None:
+                rendered.staged.append(staged)
+    except BaseException:
+        rendered.remove_staged(out_dir)
+        raise
+    return rendered
+
+
+def simulate_and_stage(out_dir, scenario, controller):
+    """Simulate one controller of ``scenario``, then :func:`stage_run`.
 
     Made for a worker process: give it the scenario as a
     :class:`PortableScenario`; its result pickles, and it imports the
@@ -148,7 +192,7 @@ def simulate_and_render(out_dir, scenario, controller):
         result = simulate(scenario, controller)
     except ScenarioError as error:
         raise _PicklableScenarioError(error.field, error.message) from None
-    return render_run(out_dir, scenario, result)
+    return stage_run(out_dir, scenario, result)
 
 
 def render_comparison_figure(out_dir, scenario, results, name):
@@ -169,6 +213,19 @@ def render_comparison_figure(out_dir, scenario, results, name):
         tmp.unlink(missing_ok=True)
         raise
     return name, tmp.name
+
+
+def submit_comparison_figures(executor, out_dir, scenario, results):
+    """Each of :data:`COMPARISON_FIGURES` of ``results`` as an ``executor`` task; none for fewer than two.
+
+    ``results`` are the completed runs' series in their order; the tasks
+    return what :meth:`RunWriter.finish` renames into place.
+    """
+    if len(results) < 2:
+        return []
+    portable = PortableScenario(_unwrapped(scenario))
+    return [executor.submit(render_comparison_figure, out_dir, portable, results, figure)
+            for figure in COMPARISON_FIGURES]
 
 
 class PortableScenario:
@@ -217,8 +274,8 @@ def _temporary_path(path, serial):
 
 
 def _series_only(result):
-    """``result`` without what the comparison figures do not draw, so it is small to send."""
-    return dataclasses.replace(result, step_time=None, step_signals={}, design=None, figures={})
+    """``result`` without what the figures do not draw, so it is small to send."""
+    return dataclasses.replace(result, step_time=None, step_signals={}, figures={})
 
 
 class RunWriter:
@@ -279,28 +336,27 @@ class RunWriter:
         self._write("summary.json", lambda tmp: tmp.write_text(_dumps(self.summary)))
         return rendered.entry
 
-    def finish(self, executor=None):
+    def finish(self, executor=None, figures=None):
         """Write the comparison table and, for several finished controllers, comparison figures.
 
         With an ``executor`` (a ``concurrent.futures`` one), the figures are
-        drawn there, one task each, while the tables are written here.
+        drawn there, one task each, while the tables are written here;
+        ``figures`` are those tasks when they were submitted already
+        (:func:`submit_comparison_figures`).
         """
         rows = list(self.summary["runs"].items())
         finished = [run.result for run in self._ordered_runs() if run.entry["status"] == "completed"]
-        figures = []
         if len(finished) > 1:
             self._record("comparison.csv", "comparison.md", *COMPARISON_FIGURES)
-            if executor is None:
+            if figures is None and executor is not None:
+                figures = submit_comparison_figures(executor, self.out, self.scenario, finished)
+            elif figures is None:
                 figures = [render_comparison_figure(self.out, self.scenario, finished, name)
-                           for name in COMPARISON_FIGURES]
-            else:
-                scenario = PortableScenario(self.scenario)
-                figures = [executor.submit(render_comparison_figure, self.out, scenario, finished, name)
                            for name in COMPARISON_FIGURES]
         self._write("comparison.csv", lambda tmp: tmp.write_text(_comparison_csv(rows)))
         self._write("comparison.md", lambda tmp: tmp.write_text(format_table(rows)))
-        for figure in figures:
-            name, tmp = figure if executor is None else figure.result()
+        for figure in figures or []:
+            name, tmp = figure.result() if hasattr(figure, "result") else figure
             os.replace(self.out / tmp, self.out / name)
 
     def remove_temporary(self):
