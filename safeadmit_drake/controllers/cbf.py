@@ -95,9 +95,8 @@ class CbfController(BaselineController):
         _, xi_r_dot, accel = self._reference.Eval(context)  # the filter is solved once per state
         derivatives.get_mutable_vector().SetFromVector(np.concatenate([xi_r_dot, accel]))
 
-    def _calc_command(self, context):
+    def _calc_command(self, context, kin, f):
         xi_r, xi_r_dot, accel = self._reference.Eval(context)
-        kin = self._kinematics(context)
         return accel + self._kd * (xi_r_dot - kin.velocity) + self._kp * (xi_r - kin.position)
 
 

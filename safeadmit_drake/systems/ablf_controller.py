@@ -83,5 +83,5 @@ class AblfController(BaselineController):
             kin.position, kin.velocity, xi_r, xi_r_dot, xi_r_ddot, k, k_dot, k_ddot, *self._gains, self._clip
         )
 
-    def _calc_command(self, context):
+    def _calc_command(self, context, kin, f):
         return np.asarray(self._terms.Eval(context).u)

@@ -172,8 +172,12 @@ class BaselineController(LeafSystem):
         c, c_dot, c_ddot = self._clip_bound(context.get_time())
         return soft_clip(self._xi_d + e_m, e_m_dot, accel, c, c_dot, c_ddot, self._clip_band)
 
-    def _calc_command(self, context):
-        """Task acceleration ``u`` (m) at ``context``; defined by each baseline."""
+    def _calc_command(self, context, kin, f):
+        """Task acceleration ``u`` (m) at ``context``; defined by each baseline.
+
+        ``kin`` is the :class:`~safeadmit_drake.task_space.TaskSpaceState` and
+        ``f`` the interaction force at ``context``.
+        """
         raise NotImplementedError
 
     def _point_terms(self, context):
@@ -189,8 +193,9 @@ class BaselineController(LeafSystem):
         )
         terms = self._recent_commands.get(point)
         if terms is None:
-            u = self._calc_command(context)
-            terms = (u, TaskSpaceModel.computed_torque(self._model.evaluate(x), u, f))
+            kin = self._model.evaluate(x)
+            u = self._calc_command(context, kin, f)
+            terms = (u, TaskSpaceModel.computed_torque(kin, u, f))
             self._recent_commands.put(point, terms)
         return terms
 

@@ -92,12 +92,11 @@ class InvarianceController(BaselineController):
         k, k_dot, k_ddot = self._bound.evaluate_axes(t)
         return [k_i - self._margin for k_i in k], k_dot, k_ddot
 
-    def _law(self, context):
+    def _law(self, context, kin, f):
         """``u`` of :func:`~safeadmit_drake.laws.invariance_control.invariance_command`, on Python floats."""
-        kin = self._kinematics(context)
         xi, xi_dot = kin.position.tolist(), kin.velocity.tolist()
         e = [x - x_d for x, x_d in zip(xi, self._xi_d_list, strict=True)]
-        u_nom = axis_admittance_command(e, xi_dot, self._f.Eval(context).tolist(), *self._admittance_lists)
+        u_nom = axis_admittance_command(e, xi_dot, f.tolist(), *self._admittance_lists)
         k, k_dot, k_ddot = self._tightened_bound(context.get_time())
         u, _, _ = axis_invariance_command(
             u_nom, xi, xi_dot, k, k_dot, k_ddot, self._gamma, self._pull_back, self._blend_band
@@ -105,12 +104,13 @@ class InvarianceController(BaselineController):
         return u
 
     def _sample(self, context, discrete_state):
-        discrete_state.get_mutable_vector(self._held).SetFromVector(self._law(context))
+        u = self._law(context, self._kinematics(context), self._f.Eval(context))
+        discrete_state.get_mutable_vector(self._held).SetFromVector(u)
         return EventStatus.Succeeded()
 
-    def _calc_command(self, context):
+    def _calc_command(self, context, kin, f):
         if self._held is None:
-            return self._law(context)
+            return self._law(context, kin, f)
         return context.get_discrete_state(self._held).CopyToVector()
 
     def _calc_invariance_value(self, context, output):

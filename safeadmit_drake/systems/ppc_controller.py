@@ -125,5 +125,5 @@ class PpcController(BaselineController):
             self._clip,
         )
 
-    def _calc_command(self, context):
+    def _calc_command(self, context, kin, f):
         return np.asarray(self._terms.Eval(context).u)
