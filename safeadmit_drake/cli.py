@@ -12,6 +12,9 @@ import time
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario, scenario_names
 
+FIGURE_NICENESS = 19
+"""How much nicer than the simulations the processes drawing the figures of ``run --workers`` are."""
+
 
 def _parser():
     parser = argparse.ArgumentParser(
@@ -198,14 +201,17 @@ def _run_here(scenario, writer, args):
 def _run_in_workers(scenario, writer, workers):
     """Simulate the controllers in up to ``workers`` processes, writing each run as it arrives.
 
-    Each worker simulates and summarizes a run; each of its figures, and at
-    the end each comparison figure, is a task of its own, so the figures of
-    the last run and the comparison figures are drawn side by side. A run is
-    added (``writer.add_rendered``) once its figures are drawn, and the runs
-    keep the scenario's order in every output. Returns the ``(controller,
-    failure)`` pairs in that order.
+    Each worker simulates and summarizes a run. Each of its figures, and at
+    the end each comparison figure, is a task of as many other workers at
+    the lowest priority (:data:`FIGURE_NICENESS`): they draw on the time the
+    simulations leave, and the last run's figures and the comparison
+    figures side by side, and the simulation workers never import
+    matplotlib. A run is added (``writer.add_rendered``) once its figures
+    are drawn, and the runs keep the scenario's order in every output.
+    Returns the ``(controller, failure)`` pairs in that order.
     """
     import concurrent.futures
+    import functools
 
     from safeadmit_drake import sweep_workers
     from safeadmit_drake.reporting import (
@@ -225,7 +231,9 @@ def _run_in_workers(scenario, writer, workers):
         flush=True,
     )
     failures, drawing, completed, comparison = {}, {}, {}, None
-    with sweep_workers.process_executor(processes) as pool:
+    simulating = sweep_workers.process_executor(processes)
+    drawing_pool = sweep_workers.process_executor(processes, niceness=FIGURE_NICENESS)
+    with simulating as pool, drawing_pool as figure_pool:
         runs = {
             pool.submit(simulate_and_stage, writer.out, portable, controller): position
             for position, controller in enumerate(controllers)
@@ -243,19 +251,19 @@ def _run_in_workers(scenario, writer, workers):
                     failures[position] = (rendered.controller, rendered.failure)
                 if rendered.entry["status"] == "completed":
                     completed[position] = rendered.result
-                    tasks = [pool.submit(render_run_figure, writer.out, portable, rendered.result, figure)
-                             for figure in RUN_FIGURES]
+                    draw = functools.partial(render_run_figure, writer.out, portable, rendered.result)
+                    tasks = [figure_pool.submit(draw, figure) for figure in RUN_FIGURES]
                 drawing[position] = (rendered, tasks)
                 pending |= set(tasks)
                 if arrived == len(controllers):  # every series is here: the comparison beside the last run's
                     series = [completed[i] for i in sorted(completed)]
-                    comparison = submit_comparison_figures(pool, writer.out, scenario, series)
+                    comparison = submit_comparison_figures(figure_pool, writer.out, scenario, series)
             for position, (rendered, tasks) in list(drawing.items()):
                 if all(task.done() for task in tasks):
                     del drawing[position]
                     rendered.staged += [figure for figure in (task.result() for task in tasks) if figure]
                     writer.add_rendered(rendered, position)
-        writer.finish(executor=pool, figures=comparison)
+        writer.finish(executor=figure_pool, figures=comparison)
     return [failures[position] for position in sorted(failures)]
 
 

@@ -35,7 +35,6 @@ import pathlib
 
 import numpy as np
 
-from safeadmit_drake import plotting
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS, summarize
 from safeadmit_drake.results_folder import LOCK_NAME, atomic_path, atomic_write_text
@@ -141,6 +140,8 @@ def render_run_figure(out_dir, scenario, result, figure):
     name)``, or None when the run has no such figure (the admittance profile
     of a controller without adaptive gains).
     """
+    from safeadmit_drake import plotting  # matplotlib only where figures are drawn
+
     scenario = _unwrapped(scenario)
     final = f"{result.controller}_{figure}.png"
     tmp = _temporary_path(pathlib.Path(out_dir) / final, next(_RENDER_SERIALS))
@@ -202,6 +203,8 @@ def render_comparison_figure(out_dir, scenario, results, name):
     Scenario or :class:`PortableScenario`. Returns ``(name, temporary
     name)``, for :meth:`RunWriter.finish`.
     """
+    from safeadmit_drake import plotting  # matplotlib only where figures are drawn
+
     scenario = _unwrapped(scenario)
     tmp = _temporary_path(pathlib.Path(out_dir) / name, next(_RENDER_SERIALS))
     try:

@@ -119,8 +119,10 @@ def check_scheduler_timeout(timeout):
     return timeout
 
 
-def _init_worker(parent):
-    """Set up a forked worker of the process ``parent`` (see the module docstring)."""
+def _init_worker(parent, niceness=0):
+    """Set up a forked worker of the process ``parent`` (see the module docstring), ``niceness`` nicer."""
+    if niceness:
+        os.nice(niceness)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if not _die_with_parent():
@@ -202,8 +204,11 @@ def _running_after(processes, timeout):
     return list(running.values())
 
 
-def process_executor(workers=None):
+def process_executor(workers=None, niceness=0):
     """A :class:`WorkerPool` of ``workers`` forked processes (default ``os.cpu_count()``).
+
+    ``niceness`` is added to the workers' nice value: at 19 they run only on
+    the time other processes leave (the figures of ``safeadmit run``).
 
     Raises
     ------
@@ -214,7 +219,7 @@ def process_executor(workers=None):
         max_workers=check_workers(workers or os.cpu_count() or 1),
         mp_context=multiprocessing.get_context("fork"),
         initializer=_init_worker,
-        initargs=(os.getpid(),),
+        initargs=(os.getpid(), niceness),
     )
 
 

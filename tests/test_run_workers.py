@@ -135,7 +135,10 @@ def test_an_interrupted_parallel_run_keeps_the_finished_runs(tmp_path, signum, s
         assert time.monotonic() < deadline, "no run finished"
         time.sleep(0.02)
     workers = children(process.pid)
-    assert len(workers) == 2
+    assert len(workers) == 4  # two simulate, two draw the figures
+    base = os.getpriority(os.PRIO_PROCESS, process.pid)
+    niceness = sorted(os.getpriority(os.PRIO_PROCESS, pid) for pid in workers)
+    assert niceness == [base] * 2 + [min(base + 19, 19)] * 2
     (os.killpg if to_group else os.kill)(process.pid, signum)
     assert process.wait(timeout=30) == status
 
