@@ -10,10 +10,13 @@ import dataclasses
 
 from safeadmit_drake.environment import ControllerParts
 from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.systems.admittance_reference import admittance_reference
 from safeadmit_drake.systems.single_link_baseline_controller import SingleLinkBaselineController
 
 CONTINUOUS_LOGS = ("task_state", "actuation", "task_command", "reference_state", "admittance_state")
 """The ports every continuous baseline logs."""
+REFERENCE_LOGS = ("reference_state", "admittance_state")
+"""The logs of the admittance reference, from its ``LinearSystem`` when the controller does not track it."""
 
 
 @dataclasses.dataclass
@@ -30,17 +33,32 @@ def admittance_arguments(scenario):
     return adm.mass, adm.damping, adm.stiffness, scenario.desired_position
 
 
-def connect_continuous(builder, env, name, controller, design, extra_logs):
-    """Add ``controller`` to ``builder``, wire it to ``env`` and log its common and ``extra_logs`` ports."""
+def connect_continuous(builder, env, name, controller, design, extra_logs, admittance=None):
+    """Add ``controller`` to ``builder``, wire it to ``env`` and log its common and ``extra_logs`` ports.
+
+    A controller that does not integrate the admittance reference itself
+    (no ``admittance_state`` output: invariance control) gets an
+    :func:`admittance_reference` of the ``admittance`` section (``mass``,
+    ``damping``, ``stiffness``) beside it, named ``NAME_admittance_reference``
+    and driven by the interaction force, whose ``E_m`` is logged as both
+    ``admittance_state`` and ``reference_state``.
+    """
     builder.AddNamedSystem(name, controller)
     builder.Connect(env.plant_state, controller.GetInputPort("plant_state"))
     builder.Connect(env.interaction_force, controller.GetInputPort("interaction_force"))
     builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
-    return ControllerParts(
-        controller=controller,
-        design=design,
-        logged={port: controller.GetOutputPort(port) for port in CONTINUOUS_LOGS + extra_logs},
+    if controller.HasOutputPort("admittance_state"):
+        logged = {port: controller.GetOutputPort(port) for port in CONTINUOUS_LOGS + extra_logs}
+        return ControllerParts(controller=controller, design=design, logged=logged)
+    reference = builder.AddNamedSystem(
+        f"{name}_admittance_reference",
+        admittance_reference(admittance.mass, admittance.damping, admittance.stiffness),
     )
+    builder.Connect(env.interaction_force, reference.get_input_port())
+    own = [port for port in CONTINUOUS_LOGS + extra_logs if port not in REFERENCE_LOGS]
+    logged = {port: controller.GetOutputPort(port) for port in own}
+    logged.update(dict.fromkeys(REFERENCE_LOGS, reference.get_output_port()))
+    return ControllerParts(controller=controller, design=design, logged=logged)
 
 
 def add_sampled_baseline(builder, scenario, env, name, design, law, clip_bound=None, clip_band=0.0):

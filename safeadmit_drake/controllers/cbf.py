@@ -23,7 +23,7 @@ from safeadmit_drake.controllers.baseline_parts import (
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.cbf import HocbfParameters
 from safeadmit_drake.scenario_domains import GAIN, bounded, nonnegative
-from safeadmit_drake.systems.baseline_controller import BaselineController
+from safeadmit_drake.systems.baseline_controller import ReferenceTrackingController
 from safeadmit_drake.validation import require, require_inner_box, validate_common
 
 SOLVERS = {"qp": "qp", "closed_form": "closed_form"}
@@ -67,13 +67,13 @@ def design(scenario):
     return BaselineDesign(bound, float(cfg.margin))
 
 
-class CbfController(BaselineController):
+class CbfController(ReferenceTrackingController):
     """The HOCBF-filtered admittance reference, tracked by a computed torque.
 
-    Ports as :class:`BaselineController`; ``admittance_state`` is the
+    Ports as :class:`ReferenceTrackingController`; ``admittance_state`` is the
     filtered reference ``[ξ_r - ξ_d; ξ̇_r]`` itself, and ``reference_state``
     the same. Parameters: ``task_model``, then ``virtual_mass, damping,
-    stiffness, desired_position, bound`` as :class:`BaselineController`, and
+    stiffness, desired_position, bound`` as :class:`ReferenceTrackingController`, and
     the filter's :class:`HocbfParameters`, its ``method`` and the gains
     ``kp``, ``kd``.
     """

@@ -71,7 +71,9 @@ def add_continuous(builder, scenario, env):
         blend_band=cfg.blend_band if cfg.blended else None,
     )
     logs = ("invariance_value",)
-    return connect_continuous(builder, env, "invariance_controller", controller, parameters, logs)
+    return connect_continuous(
+        builder, env, "invariance_controller", controller, parameters, logs, scenario.admittance
+    )
 
 
 def add_sampled(builder, scenario, env):

@@ -3,10 +3,10 @@
 import numpy as np
 
 from safeadmit_drake.laws.ablf import ablf_command
-from safeadmit_drake.systems.baseline_controller import BaselineController
+from safeadmit_drake.systems.baseline_controller import ReferenceTrackingController
 
 
-class AblfController(BaselineController):
+class AblfController(ReferenceTrackingController):
     """Time-varying asymmetric BLF backstepping (Tee, Yan and Li 2010, reconstructed).
 
     The plain admittance reference ``ξ_m`` is soft-clipped (C²) into
@@ -16,7 +16,7 @@ class AblfController(BaselineController):
     ``-k_a < ξ - ξ_r < k_b``, i.e. ``|ξ| < k_c``. ``z₁`` is clipped inside the
     barrier's domain, so the output is finite for every state.
 
-    Ports and state as :class:`BaselineController`, plus output ports
+    Ports and state as :class:`ReferenceTrackingController`, plus output ports
     ``barrier_argument`` ``z₁/k`` per axis (m, unclipped) and ``clip_count``
     (m), the number of simulator steps that began with ``z₁`` clipped
     (discrete state, updated at every step).
@@ -24,7 +24,7 @@ class AblfController(BaselineController):
     Parameters
     ----------
     task_model, virtual_mass, damping, stiffness, desired_position, bound
-        As :class:`BaselineController`.
+        As :class:`ReferenceTrackingController`.
     kappa1, kappa2, beta : float
         Gains ``κ₁, κ₂`` and ``β`` of the law.
     margin : float

@@ -2,21 +2,25 @@
 
 The three baselines of the paper's comparison (invariance control, ABLF,
 PPC) stand behind the same ports as the proposed controller. Each
-integrates the plain admittance reference,
+computes a task acceleration ``u`` by its own law and applies it by the
+computed torque of eq.controlinput, so that ``ξ̈ = u`` up to the
+unmeasured disturbance (:class:`BaselineController`). ABLF and PPC track
+the plain admittance reference,
 
 ``M_a ë_m + D_a ė_m + K_a e_m = f_ext`` (eq.admittance with ``u_c = f_ext``),
 
-from ``E_m(0) = 0`` (the arm starts at rest at ``ξ_d``), optionally passes
-``ξ_m = ξ_d + e_m`` through the C² soft clip of
-:mod:`safeadmit_drake.laws.soft_clip` to get the tracked reference ``ξ_r``,
-computes a task acceleration ``u`` by its own law, and applies it by the
-computed torque of eq.controlinput, so that ``ξ̈ = u`` up to the
-unmeasured disturbance.
+which they integrate from ``E_m(0) = 0`` (the arm starts at rest at
+``ξ_d``) and optionally pass, as ``ξ_m = ξ_d + e_m``, through the C² soft
+clip of :mod:`safeadmit_drake.laws.soft_clip` to get the tracked
+reference ``ξ_r`` (:class:`ReferenceTrackingController`). The invariance
+controller's law acts on the arm's own state; the admittance reference it
+is compared with is a Drake ``LinearSystem`` beside it
+(:func:`~safeadmit_drake.systems.admittance_reference.admittance_reference`).
 
 The command and the computed torque are kept for the last few points
 (time, state, inputs) they were asked at
 (:class:`~safeadmit_drake.recent_values.RecentValues`), and the
-kinematics for the last few plant states (in the
+kinematics for the last plant state (in the
 :class:`~safeadmit_drake.task_space.TaskSpaceModel`): the integrator asks
 again at the start of every retried step, which Drake's cache, invalidated
 by setting the state, cannot answer.
@@ -40,11 +44,7 @@ class BaselineController(LeafSystem):
 
     Input ports: ``plant_state`` [q; v] (2n), ``interaction_force`` f_ext (m).
     Output ports: ``actuation`` τ (n); ``task_state`` E = [ξ - ξ_d; ξ̇] (2m),
-    which depends on ``plant_state`` only; ``task_command`` u (m);
-    ``admittance_state`` ``E_m = [e_m; ė_m]`` (2m), the plain admittance
-    reference; ``reference_state`` ``[ξ_r - ξ_d; ξ̇_r]`` (2m), the reference
-    the controller tracks (``E_m`` itself when it is not clipped).
-    State: continuous ``E_m`` (2m).
+    which depends on ``plant_state`` only; ``task_command`` u (m).
 
     Parameters
     ----------
@@ -56,24 +56,9 @@ class BaselineController(LeafSystem):
         ``ξ_d`` (constant).
     bound : BoxBound
         The box ``|ξ_i| < k_ci(t)`` (eq.xbound).
-    clip_bound : callable, optional
-        ``t -> (c, ċ, c̈)``, the half-widths the reference is soft-clipped
-        into; ``None`` tracks ``ξ_m`` unclipped.
-    clip_band : float
-        Band ``w`` of the soft clip.
     """
 
-    def __init__(
-        self,
-        task_model,
-        virtual_mass,
-        damping,
-        stiffness,
-        desired_position,
-        bound,
-        clip_bound=None,
-        clip_band=0.0,
-    ):
+    def __init__(self, task_model, virtual_mass, damping, stiffness, desired_position, bound):
         super().__init__()
         self._model = task_model
         plant = task_model.plant
@@ -82,18 +67,12 @@ class BaselineController(LeafSystem):
         self._stiffness = np.asarray(stiffness, dtype=float)
         self._xi_d = np.asarray(desired_position, dtype=float)
         self._bound = bound
-        self._clip_bound = clip_bound
-        self._clip_band = float(clip_band)
         m = self._xi_d.size
         n = plant.num_positions()
         self._m = m
         self._x = self.DeclareVectorInputPort("plant_state", 2 * n)
         self._f = self.DeclareVectorInputPort("interaction_force", m)
-        state_index = self.DeclareContinuousState(m, m, 0)
         self._recent_commands = RecentValues(RECENT_POINTS)
-        self._reference = self._declare_cache(
-            "tracked_reference", self._calc_reference, (self._f,), [self.time_ticket(), self.xc_ticket()]
-        )
         self.DeclareVectorOutputPort(
             "actuation", n, self._calc_actuation, prerequisites_of_calc={self.all_sources_ticket()}
         )
@@ -105,13 +84,6 @@ class BaselineController(LeafSystem):
             m,
             lambda context, output: output.SetFromVector(self._point_terms(context)[0]),
             prerequisites_of_calc={self.all_sources_ticket()},
-        )
-        self.DeclareStateOutputPort("admittance_state", state_index)
-        self.DeclareVectorOutputPort(
-            "reference_state",
-            2 * m,
-            self._calc_reference_state,
-            prerequisites_of_calc={self.time_ticket(), self.xc_ticket(), self._f.ticket()},
         )
 
     def _declare_cache(self, description, calc, ports, tickets=()):
@@ -142,6 +114,80 @@ class BaselineController(LeafSystem):
         self.DeclarePerStepDiscreteUpdateEvent(count)
         self.DeclareStateOutputPort("clip_count", index)
 
+    def _kinematics(self, context):
+        """The :class:`~safeadmit_drake.task_space.TaskSpaceState` at ``context``'s plant state."""
+        return self._model.evaluate(self._x.Eval(context))
+
+    def _calc_command(self, context, kin, f):
+        """Task acceleration ``u`` (m) at ``context``; defined by each baseline.
+
+        ``kin`` is the :class:`~safeadmit_drake.task_space.TaskSpaceState` and
+        ``f`` the interaction force at ``context``.
+        """
+        raise NotImplementedError
+
+    def _point_terms(self, context):
+        """``(u, τ)`` at ``context``: the task command and its computed torque (eq.controlinput)."""
+        x, f = self._x.Eval(context), self._f.Eval(context)
+        point = [context.get_time(), x.tobytes(), f.tobytes()]
+        if context.num_continuous_states():
+            point.append(context.get_continuous_state_vector().CopyToVector().tobytes())
+        for group in range(context.num_discrete_state_groups()):
+            point.append(context.get_discrete_state(group).value().tobytes())
+        point = tuple(point)
+        terms = self._recent_commands.get(point)
+        if terms is None:
+            kin = self._model.evaluate(x)
+            u = self._calc_command(context, kin, f)
+            terms = (u, TaskSpaceModel.computed_torque(kin, u, f))
+            self._recent_commands.put(point, terms)
+        return terms
+
+    def _calc_actuation(self, context, output):
+        output.SetFromVector(self._point_terms(context)[1])
+
+    def _calc_task_state(self, context, output):
+        kin = self._kinematics(context)
+        output.SetFromVector(np.concatenate([kin.position - self._xi_d, kin.velocity]))
+
+
+class ReferenceTrackingController(BaselineController):
+    """A baseline that integrates the plain admittance reference and tracks it (ABLF, PPC, CBF).
+
+    Ports of :class:`BaselineController`, plus output ports
+    ``admittance_state`` ``E_m = [e_m; ė_m]`` (2m), the plain admittance
+    reference, and ``reference_state`` ``[ξ_r - ξ_d; ξ̇_r]`` (2m), the
+    reference the controller tracks (``E_m`` itself when it is not clipped).
+    State: continuous ``E_m`` (2m).
+
+    Parameters
+    ----------
+    task_model, virtual_mass, damping, stiffness, desired_position, bound
+        As :class:`BaselineController`.
+    clip_bound : callable, optional
+        ``t -> (c, ċ, c̈)``, the half-widths the reference is soft-clipped
+        into; ``None`` tracks ``ξ_m`` unclipped.
+    clip_band : float
+        Band ``w`` of the soft clip.
+    """
+
+    def __init__(self, task_model, *admittance_and_bound, clip_bound=None, clip_band=0.0):
+        super().__init__(task_model, *admittance_and_bound)
+        self._clip_bound = clip_bound
+        self._clip_band = float(clip_band)
+        m = self._m
+        state_index = self.DeclareContinuousState(m, m, 0)
+        self._reference = self._declare_cache(
+            "tracked_reference", self._calc_reference, (self._f,), [self.time_ticket(), self.xc_ticket()]
+        )
+        self.DeclareStateOutputPort("admittance_state", state_index)
+        self.DeclareVectorOutputPort(
+            "reference_state",
+            2 * m,
+            self._calc_reference_state,
+            prerequisites_of_calc={self.time_ticket(), self.xc_ticket(), self._f.ticket()},
+        )
+
     def DoCalcTimeDerivatives(self, context, derivatives):
         x = context.get_continuous_state_vector().CopyToVector()
         m = self._m
@@ -157,10 +203,6 @@ class BaselineController(LeafSystem):
         m, f = self._m, self._f.Eval(context)
         return admittance_reference_acceleration(x[:m], x[m:], f, self._mass, self._damping, self._stiffness)
 
-    def _kinematics(self, context):
-        """The :class:`~safeadmit_drake.task_space.TaskSpaceState` at ``context``'s plant state."""
-        return self._model.evaluate(self._x.Eval(context))
-
     def _calc_reference(self, context):
         """``(ξ_r, ξ̇_r, ξ̈_r)``: ``ξ_m`` and its derivatives, soft-clipped if asked."""
         x = context.get_continuous_state_vector().CopyToVector()
@@ -171,40 +213,6 @@ class BaselineController(LeafSystem):
             return self._xi_d + e_m, e_m_dot, accel
         c, c_dot, c_ddot = self._clip_bound(context.get_time())
         return soft_clip(self._xi_d + e_m, e_m_dot, accel, c, c_dot, c_ddot, self._clip_band)
-
-    def _calc_command(self, context, kin, f):
-        """Task acceleration ``u`` (m) at ``context``; defined by each baseline.
-
-        ``kin`` is the :class:`~safeadmit_drake.task_space.TaskSpaceState` and
-        ``f`` the interaction force at ``context``.
-        """
-        raise NotImplementedError
-
-    def _point_terms(self, context):
-        """``(u, τ)`` at ``context``: the task command and its computed torque (eq.controlinput)."""
-        x, f = self._x.Eval(context), self._f.Eval(context)
-        groups = range(context.num_discrete_state_groups())
-        point = (
-            context.get_time(),
-            x.tobytes(),
-            f.tobytes(),
-            context.get_continuous_state_vector().CopyToVector().tobytes(),
-            *(context.get_discrete_state(i).value().tobytes() for i in groups),
-        )
-        terms = self._recent_commands.get(point)
-        if terms is None:
-            kin = self._model.evaluate(x)
-            u = self._calc_command(context, kin, f)
-            terms = (u, TaskSpaceModel.computed_torque(kin, u, f))
-            self._recent_commands.put(point, terms)
-        return terms
-
-    def _calc_actuation(self, context, output):
-        output.SetFromVector(self._point_terms(context)[1])
-
-    def _calc_task_state(self, context, output):
-        kin = self._kinematics(context)
-        output.SetFromVector(np.concatenate([kin.position - self._xi_d, kin.velocity]))
 
     def _calc_reference_state(self, context, output):
         xi_r, xi_r_dot, _ = self._reference.Eval(context)

@@ -33,10 +33,13 @@ class InvarianceController(BaselineController):
     switching decision) until the next sample; ``τ`` is the computed torque
     of the held ``u`` at the current state.
 
-    Ports and state as :class:`BaselineController` (``reference_state`` is
-    the unclipped admittance reference), plus output port
+    Ports as :class:`BaselineController`, plus output port
     ``invariance_value`` ``Φ_max`` per axis (m) at the current state, and,
-    when sampled, discrete state: the held ``u`` (m).
+    when sampled, discrete state: the held ``u`` (m). The law does not read
+    the admittance reference; the diagram integrates it beside the
+    controller, for the figures, in Drake's C++ ``LinearSystem``
+    (:func:`~safeadmit_drake.systems.admittance_reference.admittance_reference`),
+    so that no Python runs for it.
 
     Parameters
     ----------

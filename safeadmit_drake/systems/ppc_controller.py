@@ -3,13 +3,13 @@
 import numpy as np
 
 from safeadmit_drake.laws.ppc import performance_function, ppc_command
-from safeadmit_drake.systems.baseline_controller import BaselineController
+from safeadmit_drake.systems.baseline_controller import ReferenceTrackingController
 
 PPC_REFERENCES = ("clipped", "raw")
 """What the funnel is centred on (see :class:`PpcController`)."""
 
 
-class PpcController(BaselineController):
+class PpcController(ReferenceTrackingController):
     """Prescribed-performance control (Bechlioulis–Rovithakis form, reconstructed).
 
     Holds ``|ξ - ξ_r| < ρ(t)`` with the law of
@@ -29,7 +29,7 @@ class PpcController(BaselineController):
         reference trajectory always remains within the safe region").
 
     ``ξ_n = e/ρ`` is clipped inside the funnel, so the output is finite for
-    every state. Ports and state as :class:`BaselineController`, plus
+    every state. Ports and state as :class:`ReferenceTrackingController`, plus
     output ports ``normalized_error`` ``e/ρ`` per axis (m, unclipped),
     ``funnel`` ``ρ`` (1) and ``clip_count`` (m), the number of simulator
     steps that began with ``ξ_n`` clipped.
@@ -37,7 +37,7 @@ class PpcController(BaselineController):
     Parameters
     ----------
     task_model, virtual_mass, damping, stiffness, desired_position, bound
-        As :class:`BaselineController`.
+        As :class:`ReferenceTrackingController`.
     rho_initial, rho_final, decay_rate : float
         ``ρ₀, ρ_∞, l`` of ``ρ(t) = (ρ₀ - ρ_∞) e^{-l t} + ρ_∞``.
     k1, k2 : float

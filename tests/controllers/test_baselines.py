@@ -62,3 +62,20 @@ def test_design_envelopes_are_the_reference_guarantees():
     assert ablf.design(scenario).envelope == scenario.ablf.margin
     assert ppc.design(scenario).envelope == pytest.approx(scenario.ppc.rho_final + scenario.ppc.margin)
     np.testing.assert_allclose(ablf.design(scenario).bound.offset, [0.35, 0.35])
+
+
+def test_the_invariance_diagram_integrates_the_admittance_reference_beside_the_controller():
+    """Invariance control logs the reference of a LinearSystem; ABLF integrates the same reference itself."""
+    scenario = load_scenario("paper-comparison-tight", duration=12.0)
+    from safeadmit_drake.simulate import simulate
+
+    _, handles = build_diagram(scenario, "invariance")
+    assert not handles.controller.controller.HasOutputPort("admittance_state")
+    runs = {name: simulate(scenario, name) for name in ("invariance", "ablf")}
+    for run in runs.values():
+        assert run.failure is None
+    reference = runs["invariance"].signals["admittance_state"]
+    np.testing.assert_array_equal(runs["invariance"].signals["reference_state"], reference)
+    assert np.max(np.abs(reference[:, 0])) > 0.1  # the push moved it
+    # ABLF's own admittance state is the same ODE's solution, to the accuracy of the two runs' own steps.
+    np.testing.assert_allclose(reference, runs["ablf"].signals["admittance_state"], atol=5e-4)

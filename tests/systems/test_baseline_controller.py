@@ -5,7 +5,11 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.systems.ablf_controller import AblfController
-from safeadmit_drake.systems.baseline_controller import RECENT_POINTS, BaselineController
+from safeadmit_drake.systems.baseline_controller import (
+    RECENT_POINTS,
+    BaselineController,
+    ReferenceTrackingController,
+)
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.systems.ppc_controller import PpcController
 
@@ -38,7 +42,8 @@ def _fixed(name, xi=(0.14, 0.21), xi_dot=(0.1, -0.05), f=(1.5, -0.3), E_m=(0.03,
     x = np.r_[plant.GetPositions(plant_context), np.linalg.solve(J, xi_dot)]
     controller.GetInputPort("plant_state").FixValue(context, x)
     controller.GetInputPort("interaction_force").FixValue(context, np.asarray(f))
-    context.SetContinuousState(np.asarray(E_m))
+    if isinstance(controller, ReferenceTrackingController):
+        context.SetContinuousState(np.asarray(E_m))
     context.SetTime(0.4)
     return controller, context, x
 
@@ -71,14 +76,23 @@ def test_actuation_makes_the_task_acceleration_equal_the_command(name):
     np.testing.assert_allclose(J @ v_dot + bias, u, atol=1e-9)
 
 
+TRACKING = ("ablf", "ppc")
+"""The baselines that integrate and track the admittance reference."""
+
+
 @pytest.mark.parametrize("name", sorted(BUILDERS))
-def test_task_state_and_admittance_reference(name):
-    E_m = np.array([0.03, 0.01, 0.12, -0.04])
-    f = np.array([1.5, -0.3])
-    controller, context, _ = _fixed(name, xi=(0.14, 0.21), xi_dot=(0.1, -0.05), f=f, E_m=E_m)
+def test_task_state(name):
+    controller, context, _ = _fixed(name, xi=(0.14, 0.21), xi_dot=(0.1, -0.05))
     np.testing.assert_allclose(
         controller.GetOutputPort("task_state").Eval(context), [0.04, 0.01, 0.1, -0.05], atol=1e-12
     )
+
+
+@pytest.mark.parametrize("name", TRACKING)
+def test_the_tracking_baselines_integrate_the_admittance_reference(name):
+    E_m = np.array([0.03, 0.01, 0.12, -0.04])
+    f = np.array([1.5, -0.3])
+    controller, context, _ = _fixed(name, f=f, E_m=E_m)
     np.testing.assert_allclose(controller.GetOutputPort("admittance_state").Eval(context), E_m)
     derivative = controller.EvalTimeDerivatives(context).CopyToVector()
     np.testing.assert_allclose(
@@ -102,8 +116,13 @@ def test_every_baseline_has_the_base_ports(name):
     assert isinstance(controller, BaselineController)
     inputs = {controller.get_input_port(i).get_name() for i in range(controller.num_input_ports())}
     assert inputs == {"plant_state", "interaction_force"}
-    for port in ("actuation", "task_state", "reference_state", "admittance_state"):
+    for port in ("actuation", "task_state", "task_command"):
         assert controller.HasOutputPort(port)
+    tracking = name in TRACKING
+    assert isinstance(controller, ReferenceTrackingController) == tracking
+    assert controller.num_continuous_states() == (4 if tracking else 0)
+    for port in ("reference_state", "admittance_state"):
+        assert controller.HasOutputPort(port) == tracking
     task_state = controller.GetOutputPort("task_state").get_index()
     force = controller.GetInputPort("interaction_force").get_index()
     assert not controller.HasDirectFeedthrough(force, task_state)
@@ -126,8 +145,11 @@ def _outputs(controller, context):
     return [controller.GetOutputPort(port).Eval(context).copy() for port in ("actuation", "task_command")]
 
 
-@pytest.mark.parametrize("change", sorted(CHANGES))
-@pytest.mark.parametrize("name", sorted(BUILDERS))
+@pytest.mark.parametrize(
+    "name, change",
+    [(name, change) for name in sorted(BUILDERS) for change in sorted(CHANGES)
+     if change != "reference_state" or name in TRACKING],
+)
 def test_the_kept_commands_answer_for_their_own_point_only(name, change):
     controller, context, x = _fixed(name)
     _outputs(controller, context)
