@@ -48,8 +48,8 @@ def _parser():
         "--workers",
         type=int,
         default=None,
-        help="simulate the controllers in this many local processes, 1 to the number of cores "
-        "(default 1: one after another in this process)",
+        help="simulate the controllers in this many local processes, 1 to the number of cores, and draw "
+        "the figures in as many more at the lowest priority (default 1: one after another in this process)",
     )
     sweep = commands.add_parser("sweep", help="run a scenario over a grid of field values")
     sweep.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
