@@ -8,6 +8,9 @@ cannot keep those values, because setting the state again invalidates it.
 
 import collections
 
+RECENT_POINTS = 4
+"""How many points a controller keeps: a retried step's start is three evaluations back."""
+
 
 class RecentValues:
     """A least-recently-used table of at most ``size`` values of one pure function, by key.

@@ -32,11 +32,8 @@ from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
 from safeadmit_drake.laws.admittance import admittance_reference_acceleration
 from safeadmit_drake.laws.soft_clip import soft_clip
-from safeadmit_drake.recent_values import RecentValues
+from safeadmit_drake.recent_values import RECENT_POINTS, RecentValues
 from safeadmit_drake.task_space import TaskSpaceModel
-
-RECENT_POINTS = 4
-"""How many points' commands a controller keeps: a retried step's start is three evaluations back."""
 
 
 class BaselineController(LeafSystem):

@@ -5,6 +5,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from safeadmit_drake.laws.admittance import admittance_command
+from safeadmit_drake.recent_values import RECENT_POINTS, RecentValues
 from safeadmit_drake.task_space import TaskSpaceModel
 
 
@@ -14,7 +15,11 @@ class TaskSpaceAdmittanceController(LeafSystem):
     ``u = ξ̈_d - M_a⁻¹(D_a ė + K_a e - u_c)`` (eq.erroradmittance, ``u_c`` of
     eq:control) and ``τ = M J⁺(u - J̇q̇) + C q̇ + G - Jᵀ f_ext``
     (eq.controlinput), all from the plant's own functions on a private
-    context, computed once per plant state (a cache entry).
+    context, computed once per plant state (a cache entry). ``τ`` is a
+    function of the inputs alone and is kept for the last few inputs
+    (:class:`~safeadmit_drake.recent_values.RecentValues`): a witness
+    isolation or a rejected step integrates again from its start, which
+    Drake's cache, invalidated by setting the state back, cannot answer.
 
     Input ports: ``plant_state`` [q; v] (2n), ``interaction_force`` f_ext
     (m), ``gain`` K_p row-major (m·2m).
@@ -45,6 +50,7 @@ class TaskSpaceAdmittanceController(LeafSystem):
         self._x = self.DeclareVectorInputPort("plant_state", 2 * n)
         self._f = self.DeclareVectorInputPort("interaction_force", m)
         self._K = self.DeclareVectorInputPort("gain", 2 * m * m)
+        self._recent_torques = RecentValues(RECENT_POINTS)
         self._kinematics = self.DeclareCacheEntry(
             description="task_space_kinematics",
             value_producer=ValueProducer(allocate=AbstractValue.Make(None).Clone, calc=self._calc_kinematics),
@@ -80,10 +86,14 @@ class TaskSpaceAdmittanceController(LeafSystem):
         return admittance_command(E[:m], E[m:], u_c, self._mass, self._damping, self._stiffness)
 
     def _calc_actuation(self, context, output):
-        kin, E = self._kinematics.Eval(context)
         f_ext = self._f.Eval(context)
-        u = self._command(context, E, f_ext)
-        output.SetFromVector(TaskSpaceModel.computed_torque(kin, u, f_ext))
+        inputs = (self._x.Eval(context).tobytes(), f_ext.tobytes(), self._K.Eval(context).tobytes())
+        tau = self._recent_torques.get(inputs)
+        if tau is None:
+            kin, E = self._kinematics.Eval(context)
+            tau = TaskSpaceModel.computed_torque(kin, self._command(context, E, f_ext), f_ext)
+            self._recent_torques.put(inputs, tau)
+        output.SetFromVector(tau)
 
     def _calc_task_state(self, context, output):
         output.SetFromVector(self._kinematics.Eval(context)[1])

@@ -4,12 +4,9 @@ from pydrake.multibody.tree import JacobianWrtVariable
 
 from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.recent_values import RECENT_POINTS
 from safeadmit_drake.systems.ablf_controller import AblfController
-from safeadmit_drake.systems.baseline_controller import (
-    RECENT_POINTS,
-    BaselineController,
-    ReferenceTrackingController,
-)
+from safeadmit_drake.systems.baseline_controller import BaselineController, ReferenceTrackingController
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.systems.ppc_controller import PpcController
 

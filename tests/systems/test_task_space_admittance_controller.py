@@ -1,4 +1,5 @@
 import numpy as np
+import pytest
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -76,3 +77,30 @@ def test_closed_loop_obeys_the_admittance_relation():
     l1, l2 = (-15 - np.sqrt(185)) / 2, (-15 + np.sqrt(185)) / 2
     step = 1 + (l2 * np.exp(l1) - l1 * np.exp(l2)) / (l1 - l2)
     np.testing.assert_allclose(E[:2], f / 10 * step, rtol=1e-5)
+
+
+def _fixed(controller, x, f, K):
+    context = controller.CreateDefaultContext()
+    controller.GetInputPort("plant_state").FixValue(context, x)
+    controller.GetInputPort("interaction_force").FixValue(context, f)
+    controller.GetInputPort("gain").FixValue(context, K)
+    return context
+
+
+@pytest.mark.parametrize("changed", ["plant_state", "interaction_force", "gain"])
+def test_the_kept_torque_answers_for_its_own_inputs_only(changed):
+    inputs = {
+        "plant_state": np.r_[TWO_LINK.initial_positions([0.15, 0.22]), 0.3, -0.2],
+        "interaction_force": np.array([1.2, -0.4]),
+        "gain": np.hstack([-30 * np.eye(2), -35 * np.eye(2)]).ravel(),
+    }
+    controller = _controller()
+    context = _fixed(controller, *inputs.values())
+    first = controller.GetOutputPort("actuation").Eval(context).copy()
+    inputs[changed] = inputs[changed] + 0.01
+    controller.GetInputPort(changed).FixValue(context, inputs[changed])
+    changed_torque = controller.GetOutputPort("actuation").Eval(context).copy()
+    fresh = _controller()
+    expected = fresh.GetOutputPort("actuation").Eval(_fixed(fresh, *inputs.values()))
+    np.testing.assert_array_equal(changed_torque, expected)
+    assert not np.array_equal(changed_torque, first)
