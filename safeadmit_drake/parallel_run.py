@@ -73,5 +73,5 @@ def run_in_workers(scenario, writer, workers):
                     del drawing[position]
                     rendered.staged += [figure for figure in (task.result() for task in tasks) if figure]
                     writer.add_rendered(rendered, position)
-        writer.finish(executor=figure_pool, figures=comparison)
+        writer.finish(figures=comparison)
     return [failures[position] for position in sorted(failures)]

@@ -89,12 +89,6 @@ def plot_forces(result, path):
     _save(fig, path)
 
 
-def plot_comparison(results, scenario, path_trajectory, path_control):
-    """x-axis trajectories and control inputs of several controllers."""
-    plot_comparison_trajectories(results, scenario, path_trajectory)
-    plot_comparison_control(results, path_control)
-
-
 def plot_comparison_trajectories(results, scenario, path):
     """ξ_1 of several controllers, and the bound k_c1."""
     xi_d = np.asarray(scenario.desired_position)

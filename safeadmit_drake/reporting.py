@@ -339,27 +339,27 @@ class RunWriter:
         self._write("summary.json", lambda tmp: tmp.write_text(_dumps(self.summary)))
         return rendered.entry
 
-    def finish(self, executor=None, figures=None):
+    def finish(self, figures=None):
         """Write the comparison table and, for several finished controllers, comparison figures.
 
-        With an ``executor`` (a ``concurrent.futures`` one), the figures are
-        drawn there, one task each, while the tables are written here;
-        ``figures`` are those tasks when they were submitted already
-        (:func:`submit_comparison_figures`).
+        The figures are drawn here, after the tables, unless ``figures`` are
+        their tasks, submitted already (:func:`submit_comparison_figures`),
+        whose results are awaited here.
         """
         rows = list(self.summary["runs"].items())
         finished = [run.result for run in self._ordered_runs() if run.entry["status"] == "completed"]
         if len(finished) > 1:
             self._record("comparison.csv", "comparison.md", *COMPARISON_FIGURES)
-            if figures is None and executor is not None:
-                figures = submit_comparison_figures(executor, self.out, self.scenario, finished)
-            elif figures is None:
-                figures = [render_comparison_figure(self.out, self.scenario, finished, name)
-                           for name in COMPARISON_FIGURES]
         self._write("comparison.csv", lambda tmp: tmp.write_text(_comparison_csv(rows)))
         self._write("comparison.md", lambda tmp: tmp.write_text(format_table(rows)))
-        for figure in figures or []:
-            name, tmp = figure.result() if hasattr(figure, "result") else figure
+        if figures is not None:
+            staged = [figure.result() for figure in figures]
+        elif len(finished) > 1:
+            staged = [render_comparison_figure(self.out, self.scenario, finished, figure)
+                      for figure in COMPARISON_FIGURES]
+        else:
+            staged = []
+        for name, tmp in staged:
             os.replace(self.out / tmp, self.out / name)
 
     def remove_temporary(self):
