@@ -33,6 +33,7 @@ import threading
 import time
 
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.extras import import_extra
 
 PR_SET_PDEATHSIG = 1
 """The ``prctl`` option that sets the signal a process gets when its parent dies (Linux)."""
@@ -250,11 +251,11 @@ def dask_executor(address, timeout=10.0):
     running on a dask worker runs to its end there.
     """
     check_scheduler_timeout(timeout)
-    from dask.distributed import Client
+    distributed = import_extra("dask.distributed", "cluster", "--scheduler")
 
     deadline = time.monotonic() + timeout
     try:
-        client = Client(address, timeout=timeout)
+        client = distributed.Client(address, timeout=timeout)
     except (OSError, ValueError) as error:
         raise ScenarioError(
             "--scheduler", f"cannot reach a dask scheduler at {address} within {timeout:g} s: {error}"

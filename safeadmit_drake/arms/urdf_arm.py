@@ -24,6 +24,7 @@ from pydrake.solvers import Solve
 
 from safeadmit_drake.arms.config import TASK_AXES
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.extras import DISTRIBUTION_EXTRAS, install_hint
 from safeadmit_drake.models import MODELS_FOLDER
 from safeadmit_drake.task_space import TaskSpaceModel
 
@@ -335,8 +336,10 @@ def _package_folder(name, spec):
         try:
             folder = str(importlib.metadata.distribution(distribution).locate_file(inner))
         except importlib.metadata.PackageNotFoundError:
+            extra = DISTRIBUTION_EXTRAS.get(distribution)
+            hint = f"the {extra!r} extra: {install_hint(extra)}" if extra else f"pip install {distribution}"
             raise ScenarioError(
-                field, f"the Python distribution {distribution!r} is not installed (pip install it)"
+                field, f"the Python distribution {distribution!r} is not installed; install it with {hint}"
             ) from None
     else:
         folder = os.path.expanduser(spec)
