@@ -27,6 +27,9 @@ TORQUE_CONSTANT = 0.129
 LINK_LENGTH = 0.1525
 """``l`` (m), joint axis to the tip frame ``end_effector``."""
 
+MODEL = "package://safeadmit_drake/single_link_arm.urdf"
+"""The link's URDF."""
+
 
 class SingleLinkArmModel:
     """The link of a scenario with a :class:`SingleLinkArm`; its one task axis is θ (rad).
@@ -59,7 +62,7 @@ class SingleLinkArmModel:
         """Add the link to ``plant`` (not yet finalized), its base welded, in the horizontal plane."""
         parser = Parser(plant)
         parser.package_map().Add("safeadmit_drake", str(MODELS_FOLDER))
-        (instance,) = parser.AddModelsFromUrl(self.config.model)
+        (instance,) = parser.AddModelsFromUrl(MODEL)
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base", instance))
         plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])
         return instance
