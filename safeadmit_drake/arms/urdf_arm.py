@@ -19,9 +19,10 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.inverse_kinematics import InverseKinematics
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.multibody.tree import FixedOffsetFrame, FrameIndex, SpatialInertia
+from pydrake.multibody.tree import FixedOffsetFrame, FrameIndex, SpatialInertia, WeldJoint
 from pydrake.solvers import Solve
 
+from safeadmit_drake.arms import physical_checks
 from safeadmit_drake.arms.config import TASK_AXES
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.models import MODELS_FOLDER
@@ -48,7 +49,9 @@ class UrdfArmModel:
     ScenarioError
         Naming the ``arm.…`` field at fault: a model that cannot be read,
         a package folder that does not exist, an unknown frame or joint, a
-        task axis out of range, or sizes that do not match the model.
+        task axis out of range, sizes that do not match the model, or a
+        model that fails a physical check (:mod:`~safeadmit_drake.arms.physical_checks`),
+        with the link or joint at fault.
     """
 
     unit = "m"
@@ -73,7 +76,11 @@ class UrdfArmModel:
         for name, values in ((name, getattr(config, name)) for name in sized):
             if len(values) != 3:
                 raise ScenarioError(f"arm.{name}", f"expected 3 values (x, y, z), got {len(values)}")
-        plant = self.make_plant()  # raises on the model, its frames and joints
+        root = self._read_urdf()
+        for link in physical_checks.urdf_links(root) if root is not None else ():
+            physical_checks.check_link(link)
+        self.file_effort_limits = _effort_limits(root)
+        plant = self._checked_plant()  # raises on the model, its frames and joints
         self.num_positions = plant.num_positions()
         for name in ("initial_positions", "initial_guess"):
             values = getattr(config, name)
@@ -113,9 +120,7 @@ class UrdfArmModel:
                     instances = parser.AddModels(cfg.model)
         except RuntimeError as error:
             raise ScenarioError("arm.model", f"cannot load {cfg.model!r}: {_first_line(error)}") from None
-        base = _frame(plant, cfg.base_frame, "arm.base_frame")
-        # The world origin is the task origin: the base sits at -task_origin.
-        plant.WeldFrames(plant.world_frame(), base, RigidTransform(-np.asarray(cfg.task_origin, dtype=float)))
+        _weld_base(plant, _frame(plant, cfg.base_frame, "arm.base_frame"), cfg)
         for name in cfg.fixed_joints:
             if not plant.HasJointNamed(name):
                 raise ScenarioError("arm.fixed_joints", f"no joint {name!r} in the model")
@@ -130,7 +135,7 @@ class UrdfArmModel:
                     plant.RemoveJointActuator(plant.get_joint_actuator(actuator))
             plant.RemoveJoint(joint)
             plant.WeldFrames(parent, child)
-        _actuate_every_joint(plant, instances, self._effort_limits_of_file())
+        _actuate_every_joint(plant, instances, self.file_effort_limits)
         end_effector = _frame(plant, cfg.end_effector_frame, "arm.end_effector_frame")
         plant.AddFrame(
             FixedOffsetFrame(TASK_FRAME, end_effector, RigidTransform(np.asarray(cfg.end_effector_point)))
@@ -138,33 +143,57 @@ class UrdfArmModel:
         plant.mutable_gravity_field().set_gravity_vector(np.asarray(cfg.gravity, dtype=float))
         return instances
 
-    def _effort_limits_of_file(self):
-        """Joint name -> the ``<limit effort>`` of the URDF, where the model is a readable file."""
-        cfg = self.config
-        path = cfg.model
-        if path.startswith("package://"):
-            name, _, inner = path[len("package://") :].partition("/")
+    def _read_urdf(self):
+        """The ``<robot>`` element of the model's file.
+
+        Raises
+        ------
+        ScenarioError
+            Naming ``arm.model`` when the file is not XML or not a URDF, or a
+            ``package://`` URL leaves its package (``..``). A file that cannot
+            be opened is left to Drake's parser, which says why.
+        """
+        model = self.config.model
+        path = model
+        if model.startswith("package://"):
+            name, _, inner = model[len("package://") :].partition("/")
+            if _escapes(inner):
+                raise ScenarioError("arm.model", f"{model!r} leaves the folder of package {name!r}")
             folders = {"safeadmit_drake": str(MODELS_FOLDER), **self.package_folders}
-            folder = folders.get(name)
-            if folder is None:
-                return {}
-            path = os.path.join(folder, inner)
+            if name not in folders:
+                return None
+            path = os.path.join(folders[name], inner)
         try:
             root = ElementTree.parse(path).getroot()
-        except (OSError, ElementTree.ParseError):
-            return {}
-        limits = {}
-        for joint in root.iter("joint"):
-            limit = joint.find("limit")
-            if limit is not None and limit.get("effort") is not None:
-                limits[joint.get("name")] = float(limit.get("effort"))
-        return limits
+        except OSError:
+            return None
+        except ElementTree.ParseError as error:
+            raise ScenarioError("arm.model", f"cannot load {model!r}: not XML ({error})") from None
+        if root.tag != "robot":
+            raise ScenarioError("arm.model", f"{model!r} is not a URDF: its root element is <{root.tag}>")
+        return root
+
+    def _checked_plant(self):
+        """:meth:`make_plant`, with the chain checked before ``Finalize`` and the mass matrix after."""
+        plant = MultibodyPlant(0.0)
+        instances = self.add_to(plant)
+        joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
+        bodies = [plant.get_body(i).name() for instance in instances for i in plant.GetBodyIndices(instance)]
+        end_effector = plant.GetFrameByName(TASK_FRAME).body().name()
+        physical_checks.check_chain(
+            [_plain_joint(joint) for joint in joints], bodies, end_effector, self.config.fixed_joints
+        )
+        _finalize(plant)
+        moving = sorted((j for j in joints if j.num_velocities()), key=lambda j: j.velocity_start())
+        diagonal = np.diag(plant.CalcMassMatrix(plant.CreateDefaultContext()))
+        physical_checks.check_mass_matrix(diagonal, [_plain_joint(joint) for joint in moving])
+        return plant
 
     def make_plant(self):
         """A finalized continuous ``MultibodyPlant`` of the arm alone."""
         plant = MultibodyPlant(0.0)
         self.add_to(plant)
-        plant.Finalize()
+        _finalize(plant)
         return plant
 
     def task_model(self, initial_positions=None, plant=None):
@@ -328,10 +357,21 @@ def _quiet_unsupported_tags():
 
 
 def _package_folder(name, spec):
-    """The folder of a ``package_map`` entry: a path, or ``dist://DISTRIBUTION/path`` in an installed one."""
+    """The folder of a ``package_map`` entry: a path, or ``dist://DISTRIBUTION/path`` in an installed one.
+
+    Neither may hold a ``..`` component, nor redefine ``safeadmit_drake``.
+    """
     field = f"arm.package_map.{name}"
+    if name == "safeadmit_drake":
+        raise ScenarioError(field, "is the package's own models/ folder; give your package another name")
+    if _escapes(spec, absolute_ok=True):
+        raise ScenarioError(field, f"{spec!r} has a '..' component: name the folder itself")
     if spec.startswith("dist://"):
         distribution, _, inner = spec[len("dist://") :].partition("/")
+        if not distribution:
+            raise ScenarioError(field, f"{spec!r} names no distribution: expected dist://DISTRIBUTION/path")
+        if _escapes(inner):
+            raise ScenarioError(field, f"{spec!r} leaves the distribution's folder")
         try:
             folder = str(importlib.metadata.distribution(distribution).locate_file(inner))
         except importlib.metadata.PackageNotFoundError:
@@ -343,6 +383,103 @@ def _package_folder(name, spec):
     if not os.path.isdir(folder):
         raise ScenarioError(field, f"no folder {folder!r}")
     return folder
+
+
+def _escapes(path, absolute_ok=False):
+    """Whether ``path`` has a ``..`` component, or (unless ``absolute_ok``) is absolute."""
+    parts = path.replace("\\", "/").split("/")
+    return ".." in parts or (not absolute_ok and path.startswith("/"))
+
+
+def _effort_limits(root):
+    """Joint name -> the ``<limit effort>`` of the URDF element ``root`` (none without a file)."""
+    limits = {}
+    for joint in root.iter("joint") if root is not None else ():
+        limit = joint.find("limit")
+        if limit is not None and limit.get("effort") is not None:
+            limits[joint.get("name")] = float(limit.get("effort"))
+    return limits
+
+
+def _weld_base(plant, base, config):
+    """Weld ``base`` to the world with ``task_origin`` at the world origin.
+
+    A model that welds its own links to its ``world`` link (most ROS
+    descriptions) keeps those welds as the base pose: each is replaced by
+    one shifted so that the task origin, in the base frame, is the world
+    origin. ``base`` must then be ``world`` or a frame those welds fix.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``arm.base_frame`` when the base cannot be placed so, or
+        ``arm.model`` and the joint that joins the model to the world and moves.
+    """
+    origin = np.asarray(config.task_origin, dtype=float)
+    world = plant.world_body().index()
+    joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
+    attached = [joint for joint in joints if joint.parent_body().index() == world]
+    if not attached:
+        if base.body().index() == world:
+            raise ScenarioError(
+                "arm.base_frame", "'world' is the world: the model welds no link to it; name its root link"
+            )
+        plant.WeldFrames(plant.world_frame(), base, RigidTransform(-origin))
+        return
+    names = [joint.child_body().name() for joint in attached]
+    for joint in attached:
+        if not isinstance(joint, WeldJoint):
+            raise ScenarioError(
+                "arm.model",
+                f"joint {joint.name()!r} joins link {joint.child_body().name()!r} to the world and moves: "
+                "the base of an arm is welded to the world",
+            )
+    X_WB = _pose_in_world(plant, base)
+    if X_WB is None:
+        raise ScenarioError(
+            "arm.base_frame",
+            f"{config.base_frame!r} is not welded to the world, and the model welds {names} to its world "
+            f"link: name base_frame 'world' or a frame welded to it ({', '.join(repr(n) for n in names)})",
+        )
+    shift = RigidTransform(-(X_WB @ origin))
+    for joint in attached:
+        child, X_WC = joint.child_body(), _weld_pose(joint)
+        plant.RemoveJoint(joint)
+        plant.WeldFrames(plant.world_frame(), child.body_frame(), shift @ X_WC)
+
+
+def _weld_pose(joint):
+    """``X_PC``: the pose of a weld's child body in its parent body."""
+    X_PF = joint.frame_on_parent().GetFixedPoseInBodyFrame()
+    X_CM = joint.frame_on_child().GetFixedPoseInBodyFrame()
+    return X_PF @ joint.X_FM() @ X_CM.inverse()
+
+
+def _pose_in_world(plant, frame):
+    """``X_WF`` of ``frame`` through the welds from the world; None where a joint that moves is between."""
+    X, body = frame.GetFixedPoseInBodyFrame(), frame.body()
+    while body.index() != plant.world_body().index():
+        joints = [plant.get_joint(i) for i in plant.GetJointIndices()]
+        joint = next((j for j in joints if j.child_body().index() == body.index()), None)
+        if not isinstance(joint, WeldJoint):
+            return None
+        X, body = _weld_pose(joint) @ X, joint.parent_body()
+    return X
+
+
+def _plain_joint(joint):
+    """A Drake joint as a :class:`~safeadmit_drake.arms.physical_checks.Joint`."""
+    return physical_checks.Joint(
+        joint.name(), joint.parent_body().name(), joint.child_body().name(), joint.num_velocities()
+    )
+
+
+def _finalize(plant):
+    """``plant.Finalize()``, a failure of the model's structure named as ``arm.model``."""
+    try:
+        plant.Finalize()
+    except RuntimeError as error:
+        raise ScenarioError("arm.model", f"Drake cannot finalize the model: {_first_line(error)}") from None
 
 
 def _actuate_every_joint(plant, instances, effort_limits):

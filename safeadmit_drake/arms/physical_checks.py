@@ -1,0 +1,236 @@
+"""Physical checks of an arm's model: its links' inertias, its joints' chain, its mass matrix.
+
+Each function takes plain data (read from the URDF or from a plant not yet
+finalized) and raises a :class:`ScenarioError` that names the link or joint
+at fault, so that no Drake computation sees an arm it cannot simulate.
+Drake's URDF parser does not refuse an invalid inertia: it warns and puts a
+made-up one in its place (a link of mass −1 is simulated with about 1 kg),
+so the inertias are checked on the file's own values.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+from pydrake.multibody.tree import RotationalInertia
+
+from safeadmit_drake.errors import ScenarioError
+
+MAX_LINK_MASS = 1e4
+"""Largest mass (kg) of one link: ten tonnes. The heaviest serial industrial arms (payloads of
+about 2 t) weigh about 10 t in all, so a heavier link is a unit error (g for kg, say)."""
+
+MAX_LINK_MOMENT = 1e5
+"""Largest principal moment of inertia (kg m²) of one link about its centre of mass: a link of
+:data:`MAX_LINK_MASS` with a radius of gyration of about 3 m."""
+
+MIN_MASS_MATRIX_RATIO = 1e-12
+"""Smallest ``M_ii / max_j M_jj`` of the mass matrix at the default positions. Below it the
+joint moves (almost) nothing: forward dynamics would divide by zero, or keep fewer than four
+significant digits of the joint's acceleration."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Link:
+    """A link's inertial values as the URDF gives them.
+
+    ``inertia`` is ``(ixx, iyy, izz, ixy, ixz, iyz)`` (kg m²) about the centre of mass, in the
+    ``<inertial>`` frame; a link without ``<inertial>`` has mass 0 and no inertia.
+    """
+
+    name: str
+    mass: float = 0.0
+    inertia: tuple = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class Joint:
+    """A joint between two bodies (by name); ``dofs`` is its number of velocities (0: a weld)."""
+
+    name: str
+    parent: str
+    child: str
+    dofs: int
+
+
+def urdf_links(root):
+    """The :class:`Link` of each ``<link>`` of a URDF's ``<robot>`` element ``root``.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``arm.model`` and the link, where a value is not a number.
+    """
+    links = []
+    for element in root.findall("link"):
+        name = element.get("name")
+        inertial = element.find("inertial")
+        if inertial is None:
+            links.append(Link(name))
+            continue
+        mass = inertial.find("mass")
+        inertia = inertial.find("inertia")
+        keys = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+        try:
+            value = float(mass.get("value", 0.0)) if mass is not None else 0.0
+            moments = tuple(float(inertia.get(key, 0.0)) if inertia is not None else 0.0 for key in keys)
+        except ValueError as error:
+            raise ScenarioError("arm.model", f"link {name!r}: {error}") from None
+        links.append(Link(name, value, moments))
+    return links
+
+
+def check_link(link):
+    """Refuse a link whose mass or inertia no body can have.
+
+    The mass is finite, at least 0 and at most :data:`MAX_LINK_MASS`; the
+    inertia about the centre of mass is positive semi-definite and meets the
+    triangle inequality (each principal moment at most the sum of the other
+    two), as Drake's ``RotationalInertia.CouldBePhysicallyValid`` decides it,
+    with moments at most :data:`MAX_LINK_MOMENT`. A point mass (zero inertia,
+    the paper's two-link arm) is valid; a massless link (a frame) has no inertia.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``arm.model`` and the link.
+    """
+    where = f"link {link.name!r}"
+    values = (link.mass, *link.inertia)
+    if not all(math.isfinite(value) for value in values):
+        raise ScenarioError("arm.model", f"{where}: mass and inertia must be finite, got {values}")
+    if not 0.0 <= link.mass <= MAX_LINK_MASS:
+        raise ScenarioError(
+            "arm.model", f"{where}: mass {link.mass:g} kg is outside [0, {MAX_LINK_MASS:g}] kg"
+        )
+    ixx, iyy, izz, ixy, ixz, iyz = link.inertia
+    if link.mass == 0.0:
+        if any(link.inertia):
+            raise ScenarioError("arm.model", f"{where}: mass 0 with a nonzero inertia {link.inertia}")
+        return
+    matrix = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+    moments = np.linalg.eigvalsh(matrix)
+    if not RotationalInertia(ixx, iyy, izz, ixy, ixz, iyz).CouldBePhysicallyValid():
+        raise ScenarioError(
+            "arm.model",
+            f"{where}: its inertia about the centre of mass, with principal moments "
+            f"{np.array2string(moments, precision=4)} kg m², is not one of a body: the moments must "
+            "be at least 0 and each at most the sum of the other two (the triangle inequality)",
+        )
+    if moments[-1] > MAX_LINK_MOMENT:
+        raise ScenarioError(
+            "arm.model",
+            f"{where}: principal moment {moments[-1]:g} kg m² exceeds {MAX_LINK_MOMENT:g} kg m²",
+        )
+
+
+def check_chain(joints, bodies, end_effector, fixed_joints=()):
+    """Refuse a model that is not one serial chain of moving joints from the world to the end effector.
+
+    ``joints`` are every joint of the plant (the base's weld to the world
+    and the ``fixed_joints`` welds among them), ``bodies`` the names of the
+    model's bodies, ``end_effector`` the body of the end-effector frame,
+    ``fixed_joints`` the names of the model's joints welded by the scenario.
+    Joints may branch off the chain only as welds (a gripper's fingers are
+    ``fixed_joints``).
+
+    Returns
+    -------
+    list of Joint
+        The moving joints from the world to the end effector, in order.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``arm.model`` (or ``arm.fixed_joints``) when no joint moves;
+        ``arm.model`` and the joint with more than one degree of freedom, the
+        joint that closes a loop, or the link that nothing joins to the base;
+        ``arm.end_effector_frame`` when no joint moves between the base and
+        the end effector; ``arm.model`` and the joint that moves off the chain.
+    """
+    if not any(joint.dofs for joint in joints):
+        if fixed_joints:
+            raise ScenarioError(
+                "arm.fixed_joints", f"{list(fixed_joints)} welds every joint that moves: one must move"
+            )
+        raise ScenarioError(
+            "arm.model", "no joint of the model moves: an arm needs a revolute, continuous or prismatic joint"
+        )
+    for joint in joints:
+        if joint.dofs > 1:
+            raise ScenarioError(
+                "arm.model",
+                f"joint {joint.name!r} has {joint.dofs} degrees of freedom: only revolute, "
+                "continuous and prismatic joints are driven",
+            )
+    group = {name: name for name in ("world", *bodies)}  # union-find of the joined bodies
+
+    def root(name):
+        while group[name] != name:
+            name = group[name]
+        return name
+
+    neighbours = {name: [] for name in group}
+    for joint in joints:
+        if root(joint.parent) == root(joint.child):
+            raise ScenarioError(
+                "arm.model",
+                f"joint {joint.name!r} closes a kinematic loop ({joint.parent!r} and {joint.child!r} "
+                "are already joined): only a serial chain (a tree of links) can be simulated",
+            )
+        group[root(joint.child)] = root(joint.parent)
+        neighbours[joint.parent].append((joint, joint.child))
+        neighbours[joint.child].append((joint, joint.parent))
+    free = [name for name in bodies if root(name) != root("world")]
+    if free:
+        raise ScenarioError(
+            "arm.model", f"link {free[0]!r} is joined to neither the base nor any link on it"
+        )
+    reached = {"world": []}  # body -> the joints from the world to it
+    queue = ["world"]
+    while queue:
+        body = queue.pop()
+        for joint, other in neighbours[body]:
+            if other not in reached:
+                reached[other] = [*reached[body], joint]
+                queue.append(other)
+    chain = reached[end_effector]
+    moving = [joint for joint in chain if joint.dofs > 0]
+    if not moving:
+        raise ScenarioError(
+            "arm.end_effector_frame",
+            f"no joint moves between the base and the end effector (on {end_effector!r}); "
+            f"the moving joints of the model: {[j.name for j in joints if j.dofs > 0]}",
+        )
+    on_chain = {joint.name for joint in chain}
+    for joint in joints:
+        if joint.dofs and joint.name not in on_chain:
+            raise ScenarioError(
+                "arm.model",
+                f"joint {joint.name!r} moves but is not on the chain from the base to the end "
+                "effector: weld it with arm.fixed_joints",
+            )
+    return moving
+
+
+def check_mass_matrix(diagonal, joints):
+    """Refuse a joint that moves no inertia: ``M_ii`` of the mass matrix (at the default positions).
+
+    ``joints`` are the moving joints in the order of the velocities. ``M_ii``
+    is the inertia about (or mass along) joint ``i``'s axis of everything
+    beyond it; it vanishes when those links have no mass, or none off the axis.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``arm.model``, the joint and its link.
+    """
+    diagonal = np.asarray(diagonal, dtype=float)
+    scale = float(np.max(diagonal))
+    for value, joint in zip(diagonal, joints, strict=True):
+        if not value > MIN_MASS_MATRIX_RATIO * scale:  # also 0 when every M_ii is 0, and NaN
+            raise ScenarioError(
+                "arm.model",
+                f"joint {joint.name!r} moves no inertia (mass matrix M_ii = {value:.3g}): its link "
+                f"{joint.child!r} and the links beyond it have no mass, or none off its axis",
+            )
