@@ -273,14 +273,22 @@ def grid_points(scenario, grid, controllers=("proposed",), overrides=(), config_
 
 
 def validate_points(points):
-    """Load every point's scenario, so that the first bad field raises before any run.
+    """Load every point's scenario, and make each distinct arm, so that the first bad field raises
+    before any run (an arm a worker cannot simulate may crash it, not raise).
 
     Raises
     ------
     ScenarioError
     """
+    from safeadmit_drake.arms import make_arm
+
+    arms = set()
     for point in points:
-        point.load()
+        scenario = point.load()
+        arm = (dump_scenario(scenario.arm), len(scenario.desired_position))
+        if arm not in arms:
+            arms.add(arm)
+            make_arm(scenario)
 
 
 def _task_axes(points):
