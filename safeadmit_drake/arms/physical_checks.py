@@ -226,7 +226,8 @@ def check_mass_matrix(diagonal, joints):
         Naming ``arm.model``, the joint and its link.
     """
     diagonal = np.asarray(diagonal, dtype=float)
-    scale = float(np.max(diagonal))
+    finite = diagonal[np.isfinite(diagonal)]
+    scale = float(np.max(finite)) if finite.size else 0.0
     for value, joint in zip(diagonal, joints, strict=True):
         if not value > MIN_MASS_MATRIX_RATIO * scale:  # also 0 when every M_ii is 0, and NaN
             raise ScenarioError(
