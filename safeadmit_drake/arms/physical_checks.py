@@ -184,7 +184,8 @@ def check_chain(joints, bodies, end_effector, fixed_joints=()):
     free = [name for name in bodies if root(name) != root("world")]
     if free:
         raise ScenarioError(
-            "arm.model", f"link {free[0]!r} is joined to neither the base nor any link on it"
+            "arm.model",
+            f"link {free[0]!r} is joined to neither the base nor any link on it: it would float free",
         )
     reached = {"world": []}  # body -> the joints from the world to it
     queue = ["world"]

@@ -1,0 +1,126 @@
+"""A URDF arm's model checked before Drake computes with it; a model welded to its own world link."""
+
+import numpy as np
+import pytest
+from safeadmit_drake.models import MODELS_FOLDER
+
+from safeadmit_drake.arms import UrdfArm, UrdfArmModel
+from safeadmit_drake.errors import ScenarioError
+
+TWO_LINK = (MODELS_FOLDER / "two_link_arm.urdf").read_text()
+LINK2_MASS = '<mass value="1.0"/>'
+LINK2_INERTIA = '<mass value="1.0"/>\n      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>'
+
+
+def _edited(old, new):
+    assert TWO_LINK.count(old) == 1
+    return TWO_LINK.replace(old, new)
+
+
+def _extra(elements):
+    return TWO_LINK.replace("</robot>", elements + "\n</robot>")
+
+
+def _arm(tmp_path, text, **config):
+    path = tmp_path / "arm.urdf"
+    path.write_text(text)
+    return UrdfArm(model=str(path), **{"initial_guess": [0.0, 1.0], **config})
+
+
+@pytest.mark.parametrize(
+    "text, field, words",
+    [
+        (_edited(LINK2_MASS, '<mass value="-1"/>'), "arm.model", "link 'link2': mass -1 kg"),
+        (_edited(LINK2_MASS, '<mass value="1e12"/>'), "arm.model", "link 'link2': mass 1e"),
+        (_edited(LINK2_INERTIA, LINK2_INERTIA.replace('izz="0"', 'izz="0.05"')), "arm.model",
+         "link 'link2': .* triangle inequality"),
+        (_edited(LINK2_MASS, '<mass value="0"/>'), "arm.model",
+         "joint 'joint2' moves no inertia .* its link 'link2'"),
+        (_extra('<joint name="loop_joint" type="revolute"><parent link="base"/><child link="link2"/>'
+                '<axis xyz="0 0 1"/></joint>'), "arm.model", "joint 'loop_joint' closes a kinematic loop"),
+        (_extra('<link name="spare"><inertial><mass value="1"/>'
+                '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'),
+         "arm.model", "link 'spare' is joined to neither"),
+        (_extra('<link name="tool"/><joint name="tool_joint" type="floating"><parent link="link2"/>'
+                '<child link="tool"/></joint>'), "arm.model", "link 'tool' is joined to neither"),
+        (_extra('<link name="tool"/><joint name="tool_joint" type="planar"><parent link="link2"/>'
+                '<child link="tool"/><axis xyz="0 0 1"/></joint>'), "arm.model",
+         "joint 'tool_joint' has 3 degrees of freedom"),
+        ('<robot name="r"><link name="base"/><link name="end_effector"/><joint name="j" type="fixed">'
+         '<parent link="base"/><child link="end_effector"/></joint></robot>', "arm.model",
+         "no joint of the model moves"),
+        ('<sdf version="1.7"><model name="m"/></sdf>', "arm.model", "not a URDF"),
+    ],
+)
+def test_a_model_drake_would_load_but_not_simulate_rightly_is_refused_naming_the_link_or_joint(
+    tmp_path, text, field, words
+):
+    with pytest.raises(ScenarioError, match=words) as info:
+        UrdfArmModel(_arm(tmp_path, text), 2)
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize(
+    "config, field, words",
+    [
+        (UrdfArm(fixed_joints=["joint1", "joint2"]), "arm.fixed_joints", "welds every joint that moves"),
+        (UrdfArm(end_effector_frame="base"), "arm.end_effector_frame", "no joint moves between"),
+        (UrdfArm(base_frame="link1"), "arm.model", "joint 'joint1' moves but is not on the chain"),
+        (UrdfArm(base_frame="world"), "arm.base_frame", "the model welds no link to it"),
+    ],
+)
+def test_a_configuration_that_leaves_no_serial_chain_is_refused(config, field, words):
+    with pytest.raises(ScenarioError, match=words) as info:
+        UrdfArmModel(config, 2)
+    assert info.value.field == field
+
+
+@pytest.mark.parametrize(
+    "model, package_map, field, words",
+    [
+        ("package://safeadmit_drake/two_link_arm.urdf", {"safeadmit_drake": "/tmp"},
+         "arm.package_map.safeadmit_drake", "the package's own"),
+        ("package://mine/a.urdf", {"mine": "dist://"}, "arm.package_map.mine", "names no distribution"),
+        ("package://mine/a.urdf", {"mine": "dist:///etc"}, "arm.package_map.mine", "names no distribution"),
+        ("package://mine/a.urdf", {"mine": "dist://pyyaml/../.."}, "arm.package_map.mine", "'..'"),
+        ("package://mine/a.urdf", {"mine": f"{MODELS_FOLDER}/../models"}, "arm.package_map.mine", "'..'"),
+        ("package://safeadmit_drake/../models/two_link_arm.urdf", {}, "arm.model", "leaves the folder"),
+        ("package://safeadmit_drake//etc/passwd", {}, "arm.model", "leaves the folder"),
+    ],
+)
+def test_package_map_entries_and_urls_stay_in_their_package(model, package_map, field, words):
+    with pytest.raises(ScenarioError, match=words) as info:
+        UrdfArmModel(UrdfArm(model=model, package_map=package_map), 2)
+    assert info.value.field == field
+
+
+WORLD_WELD = (
+    '<link name="world"/><joint name="world_joint" type="fixed"><parent link="world"/><child link="base"/>'
+    '<origin xyz="0.1 -0.2 0.05" rpy="0 0 0.5"/></joint>'
+)
+
+
+@pytest.mark.parametrize("base_frame", ["base", "world"])
+def test_a_model_welded_to_its_own_world_link_keeps_that_weld_as_the_base_pose(tmp_path, base_frame):
+    origin = [0.05, 0.1, 0.0]
+    welded = UrdfArmModel(_arm(tmp_path, _extra(WORLD_WELD), base_frame=base_frame, task_origin=origin), 2)
+    plain = UrdfArmModel(UrdfArm(task_origin=origin), 2)
+    q = np.array([0.3, 1.1, 0.0, 0.0])
+    xi_plain = plain.task_model().evaluate(q).position  # tip - origin, in the base frame
+    xi_welded = welded.task_model().evaluate(q).position
+    c, s = np.cos(0.5), np.sin(0.5)
+    if base_frame == "base":
+        # task_origin is in the base frame, so ξ is the base-frame ξ turned by the weld's 0.5 rad.
+        expected = np.array([[c, -s], [s, c]]) @ xi_plain
+    else:
+        # task_origin is in the model's world: ξ = R (tip) + weld offset - origin.
+        tip = xi_plain + origin[:2]
+        expected = np.array([[c, -s], [s, c]]) @ tip + [0.1, -0.2] - origin[:2]
+    np.testing.assert_allclose(xi_welded, expected, atol=1e-15)  # a few roundings of O(1) values
+
+
+def test_a_base_that_the_world_weld_does_not_fix_is_refused_saying_how_to_name_it(tmp_path):
+    how = "name base_frame 'world' or a frame welded to it \\('base'\\)"
+    with pytest.raises(ScenarioError, match=how) as info:
+        UrdfArmModel(_arm(tmp_path, _extra(WORLD_WELD), base_frame="link1"), 2)
+    assert info.value.field == "arm.base_frame"
