@@ -92,3 +92,49 @@ def test_a_singular_configuration_at_run_time_ends_the_run_with_its_time(tmp_pat
     assert "Traceback" not in err
     run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
     assert run["status"] == "failed" and 11 < run["failure_time"] < 12 and run["ise"] is None
+
+
+@pytest.mark.parametrize(
+    "old, new, words",
+    [
+        ('<mass value="1.0"/>', '<mass value="-1"/>', ["link 'upper_arm': mass -1 kg"]),
+        ('<mass value="1.0"/>', '<mass value="1e12"/>', ["link 'upper_arm': mass 1e+12 kg"]),
+        ('<link name="tool"/>', '<link name="tool"/><joint name="loop" type="revolute"><parent link="base"/>'
+         '<child link="forearm"/><axis xyz="0 0 1"/></joint>',
+         ["closes a kinematic loop", "'loop'", "'yaw'", "'shoulder'", "'elbow'"]),
+    ],
+)
+def test_a_users_urdf_that_fails_a_physical_check_exits_2_naming_the_link_or_joint(
+    user_urdf, tmp_path, capsys, old, new, words
+):
+    user_urdf.write_text(user_urdf.read_text().replace(old, new, 1))
+    config = tmp_path / "bad.yaml"
+    config.write_text(_scenario(user_urdf))
+    assert main(["run", str(config), "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("safeadmit: error: arm.model: ") and err.count("\n") == 1
+    assert all(word in err for word in words)
+    assert not (tmp_path / "never").exists()
+
+
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_an_arm_without_a_moving_joint_exits_2_before_drake_computes_with_it(tmp_path, capsys, command):
+    # Both joints of the two-link arm welded: a run died of SIGFPE, a sweep of BrokenProcessPool.
+    args = [command, "paper-tracking", "--set", "arm.fixed_joints=[joint1, joint2]"]
+    args += ["--set", "arm.initial_guess=[]"]
+    if command == "sweep":
+        args += ["--grid", "proposed.force_bound=[1, 1];[2, 2]", "--workers", "2"]
+    assert main([*args, "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("safeadmit: error: arm.fixed_joints: ") and err.count("\n") == 1
+    assert not (tmp_path / "never").exists()
+
+
+def test_the_single_link_testbed_has_no_model_to_replace(tmp_path, capsys):
+    config = tmp_path / "link.yaml"
+    config.write_text("arm: !SingleLinkArm {model: /tmp/other.urdf}\ndesired_position: [0.0]\n")
+    assert main(["run", str(config), "--out", str(tmp_path / "never")]) == 2
+    replaced = ["run", "hardware-single-link", "--set", "arm.model=x.urdf"]
+    assert main([*replaced, "--out", str(tmp_path / "never")]) == 2
+    err = capsys.readouterr().err
+    assert "model" in err and "Traceback" not in err and err.count("\n") == 2

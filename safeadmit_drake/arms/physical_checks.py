@@ -173,10 +173,11 @@ def check_chain(joints, bodies, end_effector, fixed_joints=()):
     neighbours = {name: [] for name in group}
     for joint in joints:
         if root(joint.parent) == root(joint.child):
+            loop = [j.name for j in _path(neighbours, joint.parent)[joint.child]] + [joint.name]
             raise ScenarioError(
                 "arm.model",
-                f"joint {joint.name!r} closes a kinematic loop ({joint.parent!r} and {joint.child!r} "
-                "are already joined): only a serial chain (a tree of links) can be simulated",
+                f"joint {joint.name!r} closes a kinematic loop (joints {loop}): only a serial chain "
+                "(a tree of links) can be simulated",
             )
         group[root(joint.child)] = root(joint.parent)
         neighbours[joint.parent].append((joint, joint.child))
@@ -187,15 +188,7 @@ def check_chain(joints, bodies, end_effector, fixed_joints=()):
             "arm.model",
             f"link {free[0]!r} is joined to neither the base nor any link on it: it would float free",
         )
-    reached = {"world": []}  # body -> the joints from the world to it
-    queue = ["world"]
-    while queue:
-        body = queue.pop()
-        for joint, other in neighbours[body]:
-            if other not in reached:
-                reached[other] = [*reached[body], joint]
-                queue.append(other)
-    chain = reached[end_effector]
+    chain = _path(neighbours, "world")[end_effector]
     moving = [joint for joint in chain if joint.dofs > 0]
     if not moving:
         raise ScenarioError(
@@ -212,6 +205,19 @@ def check_chain(joints, bodies, end_effector, fixed_joints=()):
                 "effector: weld it with arm.fixed_joints",
             )
     return moving
+
+
+def _path(neighbours, start):
+    """Body -> the joints from ``start`` to it, through a forest of ``neighbours`` (body -> (joint, body))."""
+    reached = {start: []}
+    queue = [start]
+    while queue:
+        body = queue.pop()
+        for joint, other in neighbours[body]:
+            if other not in reached:
+                reached[other] = [*reached[body], joint]
+                queue.append(other)
+    return reached
 
 
 def check_mass_matrix(diagonal, joints):
