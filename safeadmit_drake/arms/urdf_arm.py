@@ -22,8 +22,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame, FrameIndex, SpatialInertia, WeldJoint
 from pydrake.solvers import Solve
 
-from safeadmit_drake.arms import physical_checks
 from safeadmit_drake.arms.config import TASK_AXES
+from safeadmit_drake.arms.physical_checks import Joint, check_chain, check_link, check_mass_matrix, urdf_links
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.models import MODELS_FOLDER
 from safeadmit_drake.task_space import TaskSpaceModel
@@ -77,8 +77,8 @@ class UrdfArmModel:
             if len(values) != 3:
                 raise ScenarioError(f"arm.{name}", f"expected 3 values (x, y, z), got {len(values)}")
         root = self._read_urdf()
-        for link in physical_checks.urdf_links(root) if root is not None else ():
-            physical_checks.check_link(link)
+        for link in urdf_links(root) if root is not None else ():
+            check_link(link)
         self.file_effort_limits = _effort_limits(root)
         plant = self._checked_plant()  # raises on the model, its frames and joints
         self.num_positions = plant.num_positions()
@@ -180,13 +180,13 @@ class UrdfArmModel:
         joints = [plant.get_joint(index) for index in plant.GetJointIndices()]
         bodies = [plant.get_body(i).name() for instance in instances for i in plant.GetBodyIndices(instance)]
         end_effector = plant.GetFrameByName(TASK_FRAME).body().name()
-        physical_checks.check_chain(
+        check_chain(
             [_plain_joint(joint) for joint in joints], bodies, end_effector, self.config.fixed_joints
         )
         _finalize(plant)
         moving = sorted((j for j in joints if j.num_velocities()), key=lambda j: j.velocity_start())
         diagonal = np.diag(plant.CalcMassMatrix(plant.CreateDefaultContext()))
-        physical_checks.check_mass_matrix(diagonal, [_plain_joint(joint) for joint in moving])
+        check_mass_matrix(diagonal, [_plain_joint(joint) for joint in moving])
         return plant
 
     def make_plant(self):
@@ -469,7 +469,7 @@ def _pose_in_world(plant, frame):
 
 def _plain_joint(joint):
     """A Drake joint as a :class:`~safeadmit_drake.arms.physical_checks.Joint`."""
-    return physical_checks.Joint(
+    return Joint(
         joint.name(), joint.parent_body().name(), joint.child_body().name(), joint.num_velocities()
     )
 
