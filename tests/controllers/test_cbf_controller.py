@@ -101,15 +101,40 @@ def test_a_box_that_shrinks_faster_than_the_gains_brake_is_refused():
     assert info.value.field == "cbf.alpha1"
 
 
+FIXED_STEPS = ["simulator.use_error_control=false", "simulator.max_step_size=0.05"]
+"""Fixed runge_kutta3 steps of 50 ms: the step times do not depend on the state.
+
+With error control the QP and closed-form runs, whose filters differ by the
+solver's error, choose different steps (240 and 241 at accuracy 1e-3), and
+their max h then differ by the integrator's error: 1.44e-6 measured, each run
+within 5e-6 of one at accuracy 1e-8. On the same 320 steps they differ only
+by the solver's error. These steps put max h within 2e-5 of the accuracy-1e-8
+run (-0.0098920 m).
+"""
+
+SOLVER_TOLERANCE = 1e-7
+"""|Δ max h| between the QP and closed-form runs on the same steps (m).
+
+The QP's acceleration is within 1e-10 (OSQP) or 1e-7 (the Clarabel fall-back)
+of the closed form's (:func:`~safeadmit_drake.laws.cbf.hocbf_qp`). The loop
+takes an acceleration error to the reference position with an L1 impulse
+response gain of at most ``M_a / K_a = 0.1 s²`` (the admittance's overdamped
+poles; the active filter's double pole ``-α`` gives ``1/α² = 0.01 s²``), and the
+arm's tracking (double pole -20) passes it on with a gain near 1: about 1e-8
+for Clarabel, with a margin of 10. Measured: 1.1e-16.
+"""
+
+
 def test_the_closed_loop_keeps_the_arm_and_its_reference_in_the_box():
     runs = {}
     for method in ("qp", "closed_form"):
-        scenario = load_scenario(
-            "paper-comparison-tight", overrides=["duration=16", "controllers=[cbf]", f"cbf.solver={method}"]
-        )
+        overrides = ["duration=16", "controllers=[cbf]", f"cbf.solver={method}", *FIXED_STEPS]
+        scenario = load_scenario("paper-comparison-tight", overrides=overrides)
         runs[method] = summarize(simulate(scenario, "cbf"), scenario)
     qp = runs["qp"]
     assert qp["status"] == "completed" and qp["max_constraint_value"] < 0
     assert qp["max_reference_constraint_value"] < 1e-6  # the filter's reference stays in k - margin
     assert qp["max_position"][0] > 0.23  # and yields to the push up to it
-    assert runs["closed_form"]["max_constraint_value"] == pytest.approx(qp["max_constraint_value"], abs=1e-6)
+    assert runs["closed_form"]["num_steps"] == qp["num_steps"]  # the same steps, so only the solvers differ
+    closed_form = runs["closed_form"]["max_constraint_value"]
+    assert closed_form == pytest.approx(qp["max_constraint_value"], abs=SOLVER_TOLERANCE)
