@@ -66,7 +66,12 @@ def test_design_envelopes_are_the_reference_guarantees():
 
 def test_the_invariance_diagram_integrates_the_admittance_reference_beside_the_controller():
     """Invariance control logs the reference of a LinearSystem; ABLF integrates the same reference itself."""
-    scenario = load_scenario("paper-comparison-tight", duration=12.0)
+    # Fixed steps: both runs take the same 240 steps of 50 ms and evaluate the force at the same
+    # times, so the two integrations of the same linear ODE differ only by rounding. (With error
+    # control their steps differ, as their arms do, and so do the two solutions, by the
+    # integrator's error: 1.9e-4 m/s measured at accuracy 1e-3, each within 1.9e-4 of a run at 1e-8.)
+    fixed_steps = ["simulator.use_error_control=false", "simulator.max_step_size=0.05"]
+    scenario = load_scenario("paper-comparison-tight", duration=12.0, overrides=fixed_steps)
     from safeadmit_drake.simulate import simulate
 
     _, handles = build_diagram(scenario, "invariance")
@@ -77,5 +82,7 @@ def test_the_invariance_diagram_integrates_the_admittance_reference_beside_the_c
     reference = runs["invariance"].signals["admittance_state"]
     np.testing.assert_array_equal(runs["invariance"].signals["reference_state"], reference)
     assert np.max(np.abs(reference[:, 0])) > 0.1  # the push moved it
-    # ABLF's own admittance state is the same ODE's solution, to the accuracy of the two runs' own steps.
-    np.testing.assert_allclose(reference, runs["ablf"].signals["admittance_state"], atol=5e-4)
+    # ABLF's own admittance state is the same ODE's solution on the same steps. Rounding: a few ulp
+    # of |x| ≤ 0.13 per stage, 3 stages per step, 240 steps of a stable ODE: below 1e-13 (measured
+    # 3e-17); 1e-10 is far above any processor's rounding and far below a wrong ODE.
+    np.testing.assert_allclose(reference, runs["ablf"].signals["admittance_state"], rtol=0, atol=1e-10)
