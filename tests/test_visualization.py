@@ -135,16 +135,21 @@ def test_record_writes_a_self_contained_animation(tmp_path, capsys):
 
 
 def test_view_changes_the_run_only_within_the_integrator_accuracy(meshcat):
-    # The view's periodic publish events end integrator steps, so the step sequence differs;
-    # at accuracy 1e-3 the trajectories then agree to about 1e-4 m.
+    # The view's periodic publish events end integrator steps, so the step sequences differ (104
+    # and 151 steps) and the runs differ by the integrator's error. At the relative accuracy a = 1e-3
+    # a run's error is at most about a times h's scale of 0.1 m, so the two are within 2 a × 0.1 m
+    # (measured: 7.1e-5 m apart, each within 4.1e-5 m of a run at accuracy 1e-8). An integral of
+    # squares has twice the trajectory's relative error: 4 a for the two runs, 2e-2 with a margin
+    # of 5 (measured: ise 1.9e-3, itae 1.1e-3, rms_control 4.8e-4 apart, relative).
     scenario = load_scenario("paper-tracking", overrides=EARLY_PUSH, duration=3.0)
+    accuracy = scenario.simulator.accuracy
     plain = summarize(simulate(scenario), scenario)
     viewed = summarize(simulate(scenario, meshcat=meshcat), scenario)
-    assert viewed["mode_switches"] == plain["mode_switches"]
+    assert viewed["mode_switches"] == plain["mode_switches"]  # none: the reference stays 0.125 m inside its box
     for name in ("max_constraint_value", "max_reference_constraint_value"):
-        assert viewed[name] == pytest.approx(plain[name], abs=2e-4), name
+        assert viewed[name] == pytest.approx(plain[name], abs=2 * accuracy * 0.1), name
     for name in ("ise", "itae", "rms_control"):
-        assert viewed[name] == pytest.approx(plain[name], rel=2e-2), name
+        assert viewed[name] == pytest.approx(plain[name], rel=20 * accuracy), name
     assert meshcat.HasPath("/safe_box/bound") and meshcat.HasPath("/drake/visualizer/two_link_arm")
 
 
@@ -223,7 +228,10 @@ def test_the_panda_does_not_collide_with_itself():
 @needs_robot_models
 def test_the_view_does_not_change_the_panda_run(meshcat):
     # Without the collision filter, contact between link1 and link3 moves the hand by about 1e-4 m
-    # and takes some 50 000 steps for this one second.
+    # and takes some 50 000 steps for this one second. Without contact the arm holds still (the
+    # push starts at 10 s): on any steps (12 plain, 26 viewed) both runs stay at the equilibrium to
+    # rounding, |task state| ≤ 1e-15 m, which the integrator's error, relative to that, cannot
+    # raise; 1e-9 m lies between the two (measured difference 1.1e-16 m, ise 1e-30 m²s).
     scenario = load_scenario("panda-box", overrides=["controllers=[proposed]", PANDA_STEPS], duration=1.0)
     plain = summarize(simulate(scenario), scenario)
     result = simulate(scenario, meshcat=meshcat)
