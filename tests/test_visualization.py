@@ -145,7 +145,7 @@ def test_view_changes_the_run_only_within_the_integrator_accuracy(meshcat):
     accuracy = scenario.simulator.accuracy
     plain = summarize(simulate(scenario), scenario)
     viewed = summarize(simulate(scenario, meshcat=meshcat), scenario)
-    assert viewed["mode_switches"] == plain["mode_switches"]  # none: the reference stays 0.125 m inside its box
+    assert viewed["mode_switches"] == plain["mode_switches"]  # none: the reference stays 0.125 m inside
     for name in ("max_constraint_value", "max_reference_constraint_value"):
         assert viewed[name] == pytest.approx(plain[name], abs=2 * accuracy * 0.1), name
     for name in ("ise", "itae", "rms_control"):

@@ -52,6 +52,7 @@ def test_the_two_link_plant_matches_the_papers_closed_form_dynamics():
 
 @pytest.mark.parametrize("xi", [[0.1, 0.2], [0.35, 0.35], [-0.2, 0.1]])
 def test_inverse_kinematics_finds_the_elbow_up_pose_of_the_closed_form(xi):
+    # Newton stops below a 1e-14 m residual; ‖J⁺‖ ≤ 6.7 rad/m here, so q within 7e-14 (measured 9e-15).
     np.testing.assert_allclose(TWO_LINK.initial_positions(xi), closed_form_inverse_kinematics(xi), atol=1e-12)
 
 
@@ -66,6 +67,7 @@ def test_a_spatial_arm_with_gravity_reaches_a_point_in_3d():
     arm = UrdfArmModel(SPATIAL, 3)
     q = arm.initial_positions([0.35, 0.1, 0.25])
     model = arm.task_model()
+    # The IK's Newton steps stop below a 1e-14 m residual (rounding, 1e-16 m, is far below it).
     np.testing.assert_allclose(model.evaluate(np.r_[q, 0, 0, 0]).position, [0.35, 0.1, 0.25], atol=1e-12)
     assert arm.effort_limits.tolist() == [40.0, 40.0, 20.0] and not arm.redundant
 

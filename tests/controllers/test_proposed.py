@@ -22,6 +22,9 @@ def test_paper_design():
 
 def test_sdp_lyapunov_function_is_used_on_request():
     P = _design("proposed.lyapunov=sdp").P
+    # The SDP's constraint AᵀP + PA ⪯ -I is active for A_2; Clarabel (Drake's default, feasibility
+    # tolerance 1e-8 relative to ‖P‖ ≈ 3) meets it to about 3e-8; 1e-6 leaves a margin of 30
+    # (measured: 2.7e-8 inside).
     for A in (_design().A_1, _design().A_2):
         assert np.max(np.linalg.eigvalsh(A.T @ P + P @ A)) <= -1 + 1e-6
 
