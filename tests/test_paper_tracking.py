@@ -28,6 +28,9 @@ def test_the_arm_stays_in_the_time_varying_set(default_run):
 def test_the_mode_switches_at_witness_located_events(default_run):
     result, summary = default_run
     assert summary["mode_switches"] >= 10
+    # Witness isolation ends a switch within 0.01 × witness_accuracy = 1e-4 s of the guard's zero,
+    # whatever the integrator's accuracy: 1e-5 admits a guard rate of 0.1 m/s (measured: 1.28e-6 at
+    # accuracy 1e-3, 1.30e-6 at 1e-6).
     assert summary["max_abs_guard_at_switch"] <= 1e-5
     entries = [e for e in result.switch_events if e.to_mode == 2]
     assert entries and max(abs(e.phi) for e in entries) <= 1e-5
