@@ -65,13 +65,13 @@ def test_only_the_active_rows_integrate(mode):
     e_a, E = rng.normal(size=(2, 4))
     rates = switched_gain_rates(adaptation, e_a, E, mode)
     assert rates.shape == (2, 2, 4)
-    law = -np.outer(adaptation @ e_a, E)
+    law = -np.outer(adaptation @ e_a, E)  # negated after the product, not before: equal to rounding
     for i in range(2):
         active = int(mode[i]) - 1
-        np.testing.assert_array_equal(rates[active, i], law[i])
+        np.testing.assert_allclose(rates[active, i], law[i], rtol=1e-14, atol=0)
         np.testing.assert_array_equal(rates[1 - active, i], 0.0)
     # The rows that adapt are the rows the applied gain takes.
-    np.testing.assert_array_equal(active_gain(rates, mode), law)
+    np.testing.assert_allclose(active_gain(rates, mode), law, rtol=1e-14, atol=0)
 
 
 @pytest.mark.parametrize("m", [1, 2, 3])

@@ -20,6 +20,9 @@ def _numeric_peaks(stiffness, damping):
 def test_envelope_terms_match_the_integrated_response(stiffness, damping):
     position, beta, t_s = envelope_terms([stiffness], [damping])
     (peak_position, peak_velocity), t_peak = _numeric_peaks(stiffness, damping)
+    # The 1 ms grid (expm, exact to rounding) misses the velocity peak by at most dt/2, so its
+    # maximum is low by at most ½ |v''/v| (dt/2)² = ½ k (dt/2)² ≤ 5e-6 (k ≤ 40) and its time off by
+    # dt/2; the position's supremum 1/k is approached only as e^{-0.68 t}: low by 1.3e-6 at 20 s.
     np.testing.assert_allclose(position, peak_position, rtol=1e-3)
     np.testing.assert_allclose(beta, peak_velocity, rtol=1e-5)
     np.testing.assert_allclose(t_s, t_peak, atol=2e-3)
