@@ -40,6 +40,7 @@ def test_task_velocity_is_the_jacobian_times_joint_velocity():
     q, v, h = np.array([0.3, 1.2]), np.array([0.4, -0.7]), 1e-7
     now = model.evaluate(np.r_[q, v])
     later = model.evaluate(np.r_[q + h * v, v])
+    # A forward difference: truncation ½ h |ξ̈| ≈ 1e-7, rounding ε|ξ|/h ≈ 1e-9.
     np.testing.assert_allclose(now.velocity, (later.position - now.position) / h, atol=1e-6)
 
 

@@ -19,6 +19,7 @@ def test_derivatives_match_finite_differences():
     k, k_dot, k_ddot = PAPER.evaluate(t)
     kp, kp_dot, _ = PAPER.evaluate(t + h)
     km, km_dot, _ = PAPER.evaluate(t - h)
+    # Central differences: truncation h²/6 |k'''| ≈ 1e-13, rounding ε|k|/h ≈ 3e-12; k̈'s about as small.
     np.testing.assert_allclose(k_dot, (kp - km) / (2 * h), atol=1e-9)
     np.testing.assert_allclose(k_ddot, (kp_dot - km_dot) / (2 * h), atol=1e-8)
 

@@ -24,6 +24,7 @@ def test_the_force_is_continuously_differentiable_and_its_rate_meets_the_bound()
     # Steps of the difference quotient stay at f'' dt (3e-3 here): no jump in the derivative.
     assert np.max(np.abs(np.diff(rate, axis=0))) < 1e-2
     bound = bump_force_rate_bound(BUMPS)
+    # The grid misses the steepest point by dt/2 at most: low by ½ (π/w)² (dt/2)² ≈ 1e-8 relative.
     np.testing.assert_allclose(np.max(np.abs(rate), axis=0), bound, rtol=1e-6)
     assert bound == pytest.approx([np.pi * 1.5 / 1.0, np.pi * 0.5 / 1.0])
 

@@ -75,6 +75,7 @@ def test_solution_meets_hocbf_condition_by_finite_differences(seed):
                 xi + xi_dot * step + 0.5 * a * step**2, xi_dot + a * step, k_s, k_dot_s, PARAMS
             )[1]
 
+        # ξ is quadratic along the step, so only k(t) truncates: τ²/6 |ψ₁'''| ≈ 3e-8; rounding ≈ 1e-11.
         psi2 = (psi1(tau) - psi1(-tau)) / (2 * tau) + PARAMS.alpha2 * psi1(0.0)
         assert np.all(psi2 >= -1e-5)
         np.testing.assert_allclose(psi2[a.active], 0.0, atol=1e-5)

@@ -13,6 +13,7 @@ def test_performance_function_and_derivatives(t):
     rho, rho_dot, rho_ddot = performance_function(t, *FUNNEL)
     assert 0.01 < rho <= 0.05
     plus, minus = performance_function(t + h, *FUNNEL), performance_function(t - h, *FUNNEL)
+    # Central differences: truncation h²/6 |ρ'''/ρ'| = 2e-11 (rate 1/s), rounding ε ρ / (h |ρ̇|) ≤ 2e-10.
     np.testing.assert_allclose(rho_dot, (plus[0] - minus[0]) / (2 * h), rtol=1e-6)
     np.testing.assert_allclose(rho_ddot, (plus[1] - minus[1]) / (2 * h), rtol=1e-6)
 
@@ -42,6 +43,8 @@ def test_lyapunov_function_decreases_without_disturbance(seed):
     V_minus = _lyapunov(e - h * e_dot + 0.5 * h * h * e_ddot, e_dot - h * e_ddot, t - h)[0]
     _, epsilon, z2 = _lyapunov(e, e_dot, t)
     bound = -GAINS[0] * epsilon**2 - GAINS[1] * z2**2
+    # Central difference at h = 1e-7 along the second-order Taylor step: truncation O(h²), rounding
+    # ε V / h ≈ 1e-9 V (measured ≤ 7e-9 relative).
     np.testing.assert_allclose((V_plus - V_minus) / (2 * h), bound, rtol=1e-3, atol=1e-6)
 
 
