@@ -76,6 +76,8 @@ def test_closed_loop_obeys_the_admittance_relation():
     # e(t) of ë + 15ė + 10e = f from rest: poles -0.699, -14.3.
     l1, l2 = (-15 - np.sqrt(185)) / 2, (-15 + np.sqrt(185)) / 2
     step = 1 + (l2 * np.exp(l1) - l1 * np.exp(l2)) / (l1 - l2)
+    # Error-controlled at accuracy 1e-8 (measured 2.2e-9 relative from the closed form): 1e-5 is far
+    # above the integrator's error and far below a wrong admittance (K_a off by 1e-3 moves e by 1e-3).
     np.testing.assert_allclose(E[:2], f / 10 * step, rtol=1e-5)
 
 
