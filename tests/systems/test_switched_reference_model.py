@@ -129,6 +129,8 @@ def test_hysteresis_switching_keeps_the_reference_in_the_shrunken_box():
     assert [(e.from_mode, e.to_mode) for e in events[:2]] == [(1, 2), (2, 1)]
     assert all(e.axis == 0 for e in events)
     assert np.all(np.diff([e.time for e in events]) > 0)
+    # Witness isolation to 0.01 × the context accuracy = 1e-6 s: 1e-5 admits a guard rate of 10 m/s
+    # (measured: 3.9e-8).
     assert max(abs(e.guard) for e in events) <= 1e-5
     entries = [e for e in events if e.to_mode == 2]
     exits = [e for e in events if e.to_mode == 1]
