@@ -20,6 +20,7 @@ def test_matches_the_modal_solution(stiffness, damping):
     w, V = np.linalg.eig(A)
     expected_A = (V @ np.diag(np.exp(w * period)) @ np.linalg.inv(V)).real
     expected_B = (V @ np.diag((np.exp(w * period) - 1) / w) @ np.linalg.inv(V) @ B).real
+    # Rounding only: the modal form is good to cond(V) ≈ 2.2 times a few ulp (measured ≤ 1.7e-15).
     np.testing.assert_allclose(A_d, expected_A, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(B_d, expected_B, rtol=1e-12, atol=1e-14)
 
@@ -29,4 +30,6 @@ def test_steady_state_gain_is_preserved():
     B = np.array([0.0, 1.0])
     A_d, B_d = zero_order_hold(A, B, 1e-3)
     x = np.linalg.solve(np.eye(2) - A_d, B_d[:, 0] * 1.5)
-    np.testing.assert_allclose(x, [1.5 / 5.0, 0.0], atol=1e-12)
+    # ‖(I - A_d)⁻¹‖ ≈ 1.9e3 amplifies A_d's rounding: 3 ulp in every entry of A_d, B_d move x by up to
+    # 3.4e-13 (measured here 2e-14); 1e-11 allows ~90 ulp. An Euler B_d = B T would be 7.5e-4 off.
+    np.testing.assert_allclose(x, [1.5 / 5.0, 0.0], atol=1e-11)
