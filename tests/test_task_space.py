@@ -236,7 +236,7 @@ def test_posture_term_moves_the_arm_in_the_null_space_while_the_tip_holds():
     N = null_space_projector(
         state.jacobian, dynamically_consistent_inverse(state.jacobian, state.mass_matrix)
     )
-    assert tip_error < 1e-6
+    assert tip_error < 1e-6  # exact in the ODE; integration at accuracy 1e-8 leaves 5.9e-11
     assert np.linalg.norm(q - q0) > 0.05  # the arm did move along its self-motion
     assert np.linalg.norm(N @ (q - q_nom)) < 1e-3 * np.linalg.norm(q_nom - q0)
     assert np.linalg.norm(v) < 1e-3
