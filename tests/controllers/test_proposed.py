@@ -84,6 +84,8 @@ def test_the_force_bound_is_the_designs_not_the_profiles():
     scenario = load_scenario("paper-tracking", overrides=["force.amplitude=[1.5, 0]", "duration=12"])
     summary = summarize(simulate(scenario), scenario)
     assert summary["status"] == "completed"
+    # The push is flat at 2 × 1.5 N from 11 s, so the steps on it see the exact excess, 1 N (and 0 N
+    # within the bound); 0.01 N is no integrator tolerance, only a margin on a plateau value.
     assert summary["max_force_over_bound"] == pytest.approx(1.0, abs=0.01)
     within = load_scenario("paper-tracking", overrides=["duration=12"])
     assert summarize(simulate(within), within)["max_force_over_bound"] == pytest.approx(0.0, abs=0.01)
