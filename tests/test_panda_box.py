@@ -38,6 +38,8 @@ def test_every_face_of_the_box_holds_and_the_reference_stays_in_the_shrunken_set
     assert summary["max_reference_constraint_value"] <= 0
     # The push would carry the compliant reference through the x and y walls: both axes switch.
     assert {event.axis for event in result.switch_events} == {0, 1}
+    # Witness isolation within 0.01 × witness_accuracy = 1e-4 s of the guard's zero: 1e-4 admits a guard
+    # rate of 1 m/s (measured: 1.3e-6 over 144 switches).
     assert summary["max_abs_guard_at_switch"] < 1e-4
 
 
