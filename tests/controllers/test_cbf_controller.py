@@ -49,7 +49,7 @@ def test_the_reference_integrates_the_filtered_admittance_acceleration(e_r, e_r_
     k, k_dot, k_ddot = BOUND.evaluate(0.0)
     expected = hocbf_filter(a_nom, XI_D + e_r, e_r_dot, k, k_dot, k_ddot, PARAMETERS).acceleration
     np.testing.assert_allclose(derivatives[:2], e_r_dot)
-    np.testing.assert_allclose(derivatives[2:], expected, atol=1e-8)
+    np.testing.assert_allclose(derivatives[2:], expected, atol=1e-8)  # the QP (OSQP) to ~1e-10, or exact
     reference = controller.GetOutputPort("reference_state").Eval(context)
     np.testing.assert_allclose(reference, np.r_[e_r, e_r_dot])
 

@@ -36,6 +36,9 @@ def test_closed_form_matches_drake_qp(m, seed):
         closed = hocbf_filter(*case, PARAMS)
         qp = hocbf_qp(*case, PARAMS)
         assert closed.feasible and qp.feasible
+        # OSQP at eps 1e-12 is within about 1e-10 of the exact clip (hocbf_qp; measured 4.3e-11): 1e-8
+        # with a margin of 100. The active flags (residual ≥ -1e-9 (1 + |a|)) then agree unless an
+        # inactive wall lies within 1e-9 of its limit, which these continuous random cases do not produce.
         np.testing.assert_allclose(qp.acceleration, closed.acceleration, rtol=0, atol=1e-8)
         np.testing.assert_array_equal(qp.active, closed.active)
         assert not closed.violation.any() and not qp.violation.any()
@@ -51,6 +54,7 @@ def test_clarabel_solves_the_same_qp(seed):
         case = _random_case(rng, 3)
         closed = hocbf_filter(*case, PARAMS)
         qp = hocbf_qp(*case, PARAMS, solver="clarabel")
+        # Clarabel is good to about 1e-7 (hocbf_qp; measured 6e-11): 1e-6 with a margin of 10.
         np.testing.assert_allclose(qp.acceleration, closed.acceleration, rtol=0, atol=1e-6)
 
 
