@@ -22,6 +22,7 @@ def default_run():
 def test_the_arm_stays_in_the_time_varying_set(default_run):
     _, summary = default_run
     assert summary["max_constraint_value"] <= 0
+    # -2.62e-5 m at accuracy 1e-3, -2.63e-5 at 1e-6: the law's own margin, 80 times its integration error.
     assert summary["max_reference_constraint_value"] <= 0
 
 
