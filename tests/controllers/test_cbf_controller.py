@@ -60,7 +60,7 @@ def test_far_from_the_walls_the_filter_passes_the_admittance_and_near_one_it_bra
     controller.GetInputPort("plant_state").FixValue(context, TWO_LINK.state_at(XI_D, [0.0, 0.0]))
     controller.GetInputPort("interaction_force").FixValue(context, [2.0, 0.0])
     free = controller.EvalTimeDerivatives(context).CopyToVector()[2:]
-    np.testing.assert_allclose(free, [2.0, 0.0])  # at rest at ξ_d: a = f/M_a
+    np.testing.assert_allclose(free, [2.0, 0.0], atol=1e-8)  # at rest at ξ_d: a = f/M_a, by the QP (~1e-10)
     context.SetContinuousState([0.13, 0.0, 0.3, 0.0])  # 1 cm from k - margin = 0.24, moving out
     braked = controller.EvalTimeDerivatives(context).CopyToVector()[2]
     unfiltered = 2.0 - 15.0 * 0.3 - 10.0 * 0.13
