@@ -107,7 +107,7 @@ FIXED_STEPS = ["simulator.use_error_control=false", "simulator.max_step_size=0.0
 With error control the QP and closed-form runs, whose filters differ by the
 solver's error, choose different steps (240 and 241 at accuracy 1e-3), and
 their max h then differ by the integrator's error: 1.44e-6 measured, each run
-within 5e-6 of one at accuracy 1e-8. On the same 320 steps they differ only
+within 5.1e-6 of one at accuracy 1e-8. On the same 320 steps they differ only
 by the solver's error. These steps put max h within 2e-5 of the accuracy-1e-8
 run (-0.0098920 m).
 """
