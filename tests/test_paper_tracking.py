@@ -22,12 +22,16 @@ def default_run():
 def test_the_arm_stays_in_the_time_varying_set(default_run):
     _, summary = default_run
     assert summary["max_constraint_value"] <= 0
+    # -2.62e-5 m at accuracy 1e-3, -2.63e-5 at 1e-6: the law's own margin, 80 times its integration error.
     assert summary["max_reference_constraint_value"] <= 0
 
 
 def test_the_mode_switches_at_witness_located_events(default_run):
     result, summary = default_run
     assert summary["mode_switches"] >= 10
+    # Witness isolation ends a switch within 0.01 × witness_accuracy = 1e-4 s of the guard's zero,
+    # whatever the integrator's accuracy: 1e-5 admits a guard rate of 0.1 m/s (measured: 1.28e-6 at
+    # accuracy 1e-3, 1.30e-6 at 1e-6).
     assert summary["max_abs_guard_at_switch"] <= 1e-5
     entries = [e for e in result.switch_events if e.to_mode == 2]
     assert entries and max(abs(e.phi) for e in entries) <= 1e-5

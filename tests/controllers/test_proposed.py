@@ -22,6 +22,9 @@ def test_paper_design():
 
 def test_sdp_lyapunov_function_is_used_on_request():
     P = _design("proposed.lyapunov=sdp").P
+    # The SDP's constraint AᵀP + PA ⪯ -I is active for A_2; Clarabel (Drake's default, feasibility
+    # tolerance 1e-8 relative to ‖P‖ ≈ 3) meets it to about 3e-8; 1e-6 leaves a margin of 30
+    # (measured: 2.7e-8 inside).
     for A in (_design().A_1, _design().A_2):
         assert np.max(np.linalg.eigvalsh(A.T @ P + P @ A)) <= -1 + 1e-6
 
@@ -81,6 +84,8 @@ def test_the_force_bound_is_the_designs_not_the_profiles():
     scenario = load_scenario("paper-tracking", overrides=["force.amplitude=[1.5, 0]", "duration=12"])
     summary = summarize(simulate(scenario), scenario)
     assert summary["status"] == "completed"
+    # The push is flat at 2 × 1.5 N from 11 s, so the steps on it see the exact excess, 1 N (and 0 N
+    # within the bound); 0.01 N is no integrator tolerance, only a margin on a plateau value.
     assert summary["max_force_over_bound"] == pytest.approx(1.0, abs=0.01)
     within = load_scenario("paper-tracking", overrides=["duration=12"])
     assert summarize(simulate(within), within)["max_force_over_bound"] == pytest.approx(0.0, abs=0.01)
