@@ -16,6 +16,11 @@ the resource limits, which bound a run's time and memory:
 - at most :data:`MAX_DISTURBANCE_SAMPLES` disturbance samples;
 - at most :data:`MAX_FORCE_TABLE_ROWS` rows of a force table.
 
+The input itself is bounded before it is parsed: a YAML file (a scenario,
+``--config``, ``--campaign``) of at most :data:`MAX_YAML_BYTES` bytes,
+whose document holds at most :data:`MAX_YAML_NODES` nodes once its aliases
+are expanded (counted while it is composed, :mod:`safeadmit_drake.scenarios`).
+
 Semantic checks between fields (ξ_d inside the box, the A_2 condition, …)
 are the designs' (:mod:`safeadmit_drake.validation`, :mod:`safeadmit_drake.controllers`);
 they run on values that passed these domains.
@@ -34,7 +39,14 @@ MAX_DISTURBANCE_SAMPLES = 1_000_000
 """Largest ``(disturbance.end - disturbance.start) × disturbance.sample_rate``."""
 
 MAX_FORCE_TABLE_ROWS = 100_000
-"""Largest number of rows of ``force.times`` and ``force.values``."""
+"""Largest number of rows of ``force.times``, ``force.values`` and ``force.bumps``."""
+
+MAX_YAML_BYTES = 16 * 2**20
+"""Largest YAML file read (16 MiB): a force table at its row limit takes about 4 MiB."""
+
+MAX_YAML_NODES = 2_000_000
+"""Largest number of nodes (scalars, lists, mappings) of a YAML document with its aliases expanded;
+a force table at its row limit with two axes holds 400,000."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -210,6 +222,10 @@ def check_scenario(scenario):
         Naming the first field out of its domain, with the domain in the
         message, or the field whose limit a run would exceed.
     """
+    for name in ("times", "values", "bumps"):  # first: the domains' check visits every row
+        rows = len(getattr(scenario.force, name))
+        if rows > MAX_FORCE_TABLE_ROWS:
+            raise ScenarioError(f"force.{name}", f"{rows} rows exceed the limit of {MAX_FORCE_TABLE_ROWS}")
     for path, value, domain in numeric_fields(scenario):
         if not domain.contains(value):
             raise ScenarioError(path, f"{domain.describe()}, got {value!r}")
@@ -238,12 +254,6 @@ def _check_limits(scenario):
                 "disturbance.sample_rate",
                 f"(end - start) × sample_rate = {count:.4g} samples exceeds the limit of "
                 f"{MAX_DISTURBANCE_SAMPLES}",
-            )
-    for name in ("times", "values", "bumps"):
-        rows = len(getattr(scenario.force, name))
-        if rows > MAX_FORCE_TABLE_ROWS:
-            raise ScenarioError(
-                f"force.{name}", f"{rows} rows exceed the limit of {MAX_FORCE_TABLE_ROWS}"
             )
 
 

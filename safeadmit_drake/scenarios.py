@@ -16,7 +16,7 @@ from pydrake.systems.analysis import SimulatorConfig
 from safeadmit_drake.arms.config import ArmConfig, UrdfArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenario_domains import check_scenario, field_hints
+from safeadmit_drake.scenario_domains import MAX_YAML_BYTES, MAX_YAML_NODES, check_scenario, field_hints
 
 
 @dataclasses.dataclass
@@ -188,19 +188,17 @@ def load_scenario(source, config_file=None, overrides=(), duration=None, config_
     ------
     ScenarioError
         Naming the unknown scenario, the unreadable file, the bad field or
-        the malformed YAML.
+        the malformed YAML; ``scenario`` (a scenario file: its path) or
+        ``--config`` for YAML that is not a mapping, is larger than
+        :data:`~safeadmit_drake.scenario_domains.MAX_YAML_BYTES` or expands
+        beyond :data:`~safeadmit_drake.scenario_domains.MAX_YAML_NODES`.
     """
-    name, text = _source_text(source)
-    scenario = _overlay(Scenario(), text, "scenario")
+    name, text, field = _source_text(source)
+    scenario = _overlay(Scenario(), text, field)
     if not _sets_name(text):
         scenario.name = name
     if config_file is not None:
-        try:
-            with open(config_file) as stream:
-                file_text = stream.read()
-        except OSError as error:
-            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
-        scenario = _overlay(scenario, file_text, "--config")
+        scenario = _overlay(scenario, read_yaml_file(config_file, "--config"), "--config")
     if config_text is not None:
         scenario = _overlay(scenario, config_text, "--config")
     for item in overrides:
@@ -214,22 +212,44 @@ def load_scenario(source, config_file=None, overrides=(), duration=None, config_
 
 
 def _source_text(source):
-    """``(name, YAML text)`` of a scenario name, YAML file or YAML text."""
+    """``(name, YAML text, field)`` of a scenario name, YAML file or YAML text.
+
+    ``field`` names the source in errors: the file's path, else ``scenario``.
+    """
     text = str(source)
     if text in scenario_names():
-        return text, (NAMED_SCENARIO_FOLDER / f"{text}.yaml").read_text()
+        return text, (NAMED_SCENARIO_FOLDER / f"{text}.yaml").read_text(), "scenario"
     path = pathlib.Path(text)
     if "\n" not in text and (path.suffix in (".yaml", ".yml") or path.is_file()):
-        try:
-            return path.stem, path.read_text()
-        except OSError as error:
-            raise ScenarioError("scenario", f"cannot read {text}: {error.strerror}") from None
+        return path.stem, read_yaml_file(path, "scenario"), text
     if ":" in text and _is_mapping(text):
-        return "custom", text
+        return "custom", text, "scenario"
     raise ScenarioError(
         "scenario",
         f"unknown scenario {text!r}: not a name ({', '.join(scenario_names())}), a YAML file or YAML text",
     )
+
+
+def read_yaml_file(path, field):
+    """The text of a YAML file, read with a size cap and decoded as UTF-8.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``field`` when the file cannot be read, is larger than
+        :data:`~safeadmit_drake.scenario_domains.MAX_YAML_BYTES` or is not UTF-8.
+    """
+    try:
+        with open(path, "rb") as stream:
+            data = stream.read(MAX_YAML_BYTES + 1)
+    except OSError as error:
+        raise ScenarioError(field, f"cannot read {path}: {error.strerror}") from None
+    if len(data) > MAX_YAML_BYTES:
+        raise ScenarioError(field, f"{path} is larger than the limit of {MAX_YAML_BYTES} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ScenarioError(field, f"{path} is not UTF-8 text (byte {error.start})") from None
 
 
 def _is_mapping(text):
@@ -258,6 +278,8 @@ def apply_override(scenario, item):
     else:
         try:
             value = _load_yaml(text)
+        except YamlTooLarge as error:
+            raise ScenarioError(path, str(error)) from None
         except yaml.YAMLError:
             raise ScenarioError(path, f"malformed value {text!r}") from None
         if typing.get_origin(hint) is list and not isinstance(value, list):
@@ -277,6 +299,72 @@ def apply_override(scenario, item):
     return _overlay(scenario, yaml.dump(nested, Dumper=_TaggingDumper), path)
 
 
+class YamlTooLarge(yaml.YAMLError):
+    """A YAML document with more than :data:`~safeadmit_drake.scenario_domains.MAX_YAML_NODES` nodes."""
+
+
+_EVENT_PARSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""The parser of :func:`check_yaml_size`: libyaml's where PyYAML has it (ten times faster)."""
+
+
+def check_yaml_size(text, limit=MAX_YAML_NODES):
+    """Refuse YAML ``text`` whose document has more than ``limit`` nodes once its aliases are expanded.
+
+    The count runs on the parser's events, before any node is composed or
+    value built: an alias counts as the whole node it repeats, so a file of
+    a few kilobytes that nested aliases expand into billions of values is
+    refused as soon as the running count passes ``limit``. An alias of a
+    collection still open (a recursive document) is refused too. Malformed
+    text is left to the loader, which says where.
+
+    Raises
+    ------
+    YamlTooLarge
+    yaml.composer.ComposerError
+        For a recursive alias.
+    """
+    sizes, stack, total = {}, [], 0  # sizes: anchor -> size of its node; stack: [anchor, size] open
+    try:
+        for event in yaml.parse(text, Loader=_EVENT_PARSER):
+            if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
+                stack.append([event.anchor, 1])
+                total += 1
+                continue
+            if isinstance(event, yaml.AliasEvent):
+                if any(anchor == event.anchor for anchor, _ in stack):
+                    raise yaml.composer.ComposerError(
+                        None, None, f"recursive alias *{event.anchor}", event.start_mark
+                    )
+                anchor, size = None, sizes.get(event.anchor, 1)
+                total += size
+            elif isinstance(event, yaml.ScalarEvent):
+                anchor, size = event.anchor, 1
+                total += 1
+            elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
+                anchor, size = stack.pop()
+            else:
+                continue
+            if anchor is not None:
+                sizes[anchor] = size
+            if stack:
+                stack[-1][1] += size
+            if total > limit:
+                raise YamlTooLarge(
+                    f"the YAML document expands to more than {limit} nodes "
+                    "(values, lists, mappings; an alias counts as what it repeats), the limit"
+                )
+    except (YamlTooLarge, yaml.composer.ComposerError):
+        raise
+    except yaml.YAMLError:
+        return
+
+
+def load_yaml_bounded(text):
+    """The data of YAML ``text`` (safe types only), refused beyond the limit of :func:`check_yaml_size`."""
+    check_yaml_size(text)
+    return yaml.safe_load(text)
+
+
 class _TagTolerantLoader(yaml.SafeLoader):
     """A YAML loader that reads a tagged mapping (``!UrdfArm {…}``) as a plain mapping."""
 
@@ -287,7 +375,11 @@ _TagTolerantLoader.add_multi_constructor(
 
 
 def _load_yaml(text):
-    """The data of YAML ``text``, with the tags that name a union's variant read through."""
+    """The data of YAML ``text``, with the tags that name a union's variant read through.
+
+    Refused beyond the node limit of :func:`check_yaml_size`.
+    """
+    check_yaml_size(text)
     return yaml.load(text, Loader=_TagTolerantLoader)
 
 
@@ -333,12 +425,19 @@ def field_type(scenario, path):
 
 def _overlay(scenario, text, field):
     try:
-        _load_yaml(text)
+        data = _load_yaml(text)
+    except YamlTooLarge as error:
+        raise ScenarioError(field, str(error)) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         problem = getattr(error, "problem", None) or "cannot parse"
+        if isinstance(error, yaml.reader.ReaderError):
+            where, problem = f" at character {error.position}", f"{error.reason} (#x{error.character:04x})"
         raise ScenarioError(field, f"malformed YAML{where}: {problem}") from None
+    if not isinstance(data, dict):
+        got = "an empty document" if data is None else f"a {type(data).__name__}"
+        raise ScenarioError(field, f"expected a mapping of scenario fields, got {got}")
     try:
         return yaml_load_typed(schema=Scenario, data=text, defaults=scenario, retain_map_defaults=True)
     except AssertionError:

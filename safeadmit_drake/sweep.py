@@ -39,7 +39,7 @@ import yaml
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS
-from safeadmit_drake.scenarios import dump_scenario, load_scenario
+from safeadmit_drake.scenarios import dump_scenario, load_scenario, read_yaml_file
 from safeadmit_drake.sweep_table import (
     CSV_NAME,
     MANIFEST_FORMAT,
@@ -250,12 +250,7 @@ def grid_points(scenario, grid, controllers=("proposed",), overrides=(), config_
     ScenarioError
         Naming ``--config`` when the file cannot be read.
     """
-    config_text = None
-    if config_file is not None:
-        try:
-            config_text = pathlib.Path(config_file).read_text()
-        except OSError as error:
-            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
+    config_text = None if config_file is None else read_yaml_file(config_file, "--config")
     paths = list(grid)
     columns = [[value_text(value) for value in grid[path]] for path in paths]
     return [

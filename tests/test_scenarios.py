@@ -127,3 +127,90 @@ def test_the_named_scenarios_ship_as_yaml_files():
     assert {"paper-tracking", "paper-comparison", "paper-comparison-tight", "hardware-single-link"} <= set(
         scenario_names()
     )
+
+
+def test_aliases_that_expand_past_the_node_limit_are_refused_early(tmp_path):
+    import time
+
+    from safeadmit_drake.scenario_domains import MAX_YAML_NODES
+
+    # Nine levels of ten aliases: 10⁹ numbers in 600 bytes; refused after ~2·10⁶ counted nodes.
+    text = "".join(
+        [f"a0: &a0 [{', '.join(['1.0'] * 10)}]\n"]
+        + [f"a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]\n" for k in range(1, 9)]
+        + ["force: {profile: table, values: [*a8]}\n"]
+    )
+    path = tmp_path / "bomb.yaml"
+    path.write_text(text)
+    started = time.perf_counter()
+    with pytest.raises(ScenarioError, match=f"more than {MAX_YAML_NODES} nodes") as info:
+        load_scenario("paper-tracking", config_file=path)
+    assert time.perf_counter() - started < 5.0
+    assert info.value.field == "--config"
+    with pytest.raises(ScenarioError, match=f"more than {MAX_YAML_NODES} nodes") as info:
+        load_scenario("paper-tracking", config_text=text)  # a sweep point's copy of the file
+    assert info.value.field == "--config"
+    with pytest.raises(ScenarioError, match=f"more than {MAX_YAML_NODES} nodes") as info:
+        load_scenario(str(path))
+    assert info.value.field == str(path)
+
+
+def test_the_node_count_expands_aliases_and_refuses_recursion():
+    import yaml
+
+    from safeadmit_drake.scenarios import YamlTooLarge, check_yaml_size
+
+    text = "a: &x [1, 2, 3]\nb: [*x, *x]\n"  # 1 mapping, 2 keys, a: 4 nodes, b: 1 + 2 × 4 = 9
+    check_yaml_size(text, limit=16)
+    with pytest.raises(YamlTooLarge, match="more than 15 nodes"):
+        check_yaml_size(text, limit=15)
+    with pytest.raises(yaml.YAMLError, match="recursive alias"):
+        check_yaml_size("a: &x [1, *x]\n")
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"", "expected a mapping of scenario fields, got an empty document"),
+        (b"# only a comment\n", "got an empty document"),
+        (b"[1, 2]\n", "got a list"),
+        (b"duration: 3\xff\n", "is not UTF-8 text"),
+        (b"\x7fELF\x02\x01\x01\x00\x00\x00\x00\x00", "special characters are not allowed"),
+    ],
+)
+def test_an_empty_binary_or_non_mapping_file_is_refused_naming_it(tmp_path, content, message):
+    path = tmp_path / "bad.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ScenarioError, match=message) as info:
+        load_scenario("paper-tracking", config_file=path)
+    assert info.value.field == "--config"
+    with pytest.raises(ScenarioError, match=message) as info:
+        load_scenario(str(path))
+    assert info.value.field in (str(path), "scenario")  # unreadable as text: the read names it "scenario"
+    assert str(path) in str(info.value)
+
+
+def test_a_config_file_is_read_with_a_size_cap(tmp_path, monkeypatch):
+    from safeadmit_drake import scenarios
+
+    monkeypatch.setattr(scenarios, "MAX_YAML_BYTES", 1000)
+    path = tmp_path / "big.yaml"
+    path.write_text("duration: 3.0\n" + "# padding\n" * 100)
+    with pytest.raises(ScenarioError, match="larger than the limit of 1000 bytes") as info:
+        load_scenario("paper-tracking", config_file=path)
+    assert info.value.field == "--config"
+    with pytest.raises(ScenarioError, match="larger than the limit") as info:
+        load_scenario("paper-tracking", config_file="/dev/zero")
+    assert info.value.field == "--config"
+
+
+def test_a_force_table_beyond_its_row_limit_is_refused(monkeypatch):
+    from safeadmit_drake import scenario_domains
+
+    monkeypatch.setattr(scenario_domains, "MAX_FORCE_TABLE_ROWS", 3)
+    rows = "[" + ", ".join(["[0, 0]"] * 4) + "]"
+    times = "[" + ", ".join(str(k) for k in range(4)) + "]"
+    for path, value in [("force.values", rows), ("force.times", times)]:
+        with pytest.raises(ScenarioError, match="4 rows exceed the limit of 3") as info:
+            load_scenario("paper-tracking", overrides=["force.profile=table", f"{path}={value}"])
+        assert info.value.field == path

@@ -21,7 +21,7 @@ import time
 from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.diagrams import validate_scenario
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.scenarios import load_scenario, read_yaml_file
 from safeadmit_drake.verify.campaign import Campaign, Range, campaign_names, load_campaign
 from safeadmit_drake.verify.report import (
     evidence,
@@ -98,12 +98,7 @@ def prepare(
     if not (isinstance(seed, int) and 0 <= seed <= MAX_SEED):
         raise ScenarioError("--seed", f"must be an integer in [0, {MAX_SEED}], got {seed}")
     spec = load_campaign(campaign)
-    config_text = None
-    if config_file is not None:
-        try:
-            config_text = pathlib.Path(config_file).read_text()
-        except OSError as error:
-            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
+    config_text = None if config_file is None else read_yaml_file(config_file, "--config")
     base = load_scenario(scenario, config_file, [*spec.overrides, *overrides])
     names = list(controllers or base.controllers)
     unknown = [name for name in names if name not in CONTROLLER_NAMES]

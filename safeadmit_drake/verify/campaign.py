@@ -22,6 +22,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import field_hints
+from safeadmit_drake.scenarios import YamlTooLarge, load_yaml_bounded, read_yaml_file
 
 CAMPAIGN_FOLDER = pathlib.Path(__file__).with_name("campaigns")
 """The named campaigns: one YAML file each."""
@@ -167,12 +168,11 @@ def load_campaign(source):
                 "--campaign",
                 f"unknown campaign {text!r}: not a name ({', '.join(campaign_names())}) or a YAML file",
             )
-        try:
-            data = path.read_text()
-        except OSError as error:
-            raise ScenarioError("--campaign", f"cannot read {text}: {error.strerror}") from None
+        data = read_yaml_file(path, "--campaign")
     try:
-        raw = yaml.safe_load(data)
+        raw = load_yaml_bounded(data)
+    except YamlTooLarge as error:
+        raise ScenarioError("--campaign", str(error)) from None
     except yaml.YAMLError as error:
         raise ScenarioError("--campaign", f"malformed YAML: {getattr(error, 'problem', error)}") from None
     if not isinstance(raw, dict):
