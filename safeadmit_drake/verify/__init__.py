@@ -58,7 +58,8 @@ __all__ = [
     "verify",
 ]
 
-MAX_RUNS = 1_000_000
+MAX_RUNS = 100_000
+"""Largest ``--runs`` and ``--falsify``: runs per controller (a day of runs on a 2-core machine)."""
 MAX_SEED = 2**32 - 1
 
 
@@ -158,7 +159,7 @@ def verify(
     with open_campaign(setup, out) as folder:
         runner = Runner(folder, executor_factory, workers, progress)
         for controller in controllers:
-            runner.rows(setup.monte_carlo(controller, runs), label=f"monte carlo {controller}")
+            runner.rows(setup.monte_carlo(controller, runs), f"monte carlo {controller}", total=runs)
         if falsify_evaluations:
             for controller in controllers:
                 mc = _rows(folder, controller, "monte-carlo")

@@ -22,6 +22,7 @@ import concurrent.futures
 import dataclasses
 import functools
 import hashlib
+import itertools
 import json
 import math
 import pathlib
@@ -196,13 +197,10 @@ class CampaignSetup:
         )
 
     def monte_carlo(self, controller, runs):
-        """The first ``runs`` Monte Carlo runs of ``controller``."""
-        return [
-            self.run(
-                controller, monte_carlo_theta(self.seed, k, self.space.size), "monte-carlo", f"mc-{k:06d}"
-            )
-            for k in range(runs)
-        ]
+        """The first ``runs`` Monte Carlo runs of ``controller``, made one by one as they are iterated."""
+        for k in range(runs):
+            theta = monte_carlo_theta(self.seed, k, self.space.size)
+            yield self.run(controller, theta, "monte-carlo", f"mc-{k:06d}")
 
 
 def open_campaign(setup, out_dir):
@@ -230,8 +228,9 @@ class Runner:
     workers : int
         How many runs go to one executor before it is replaced.
     progress : callable, optional
-        ``(done, total, violations, label)`` after each new run: ``total``
-        runs of a call to :meth:`rows` are not yet in the folder.
+        ``(done, total, violations, label)`` after each run of a call to
+        :meth:`rows`, new or found in the folder: ``done`` of its ``total``
+        runs are accounted for, ``violations`` of them crossed the box.
     """
 
     def __init__(self, folder, executor_factory, workers=1, progress=None):
@@ -242,16 +241,37 @@ class Runner:
         self.computed = 0
         (folder.path / "samples").mkdir(exist_ok=True)
 
-    def rows(self, runs, label=""):
-        """The rows of ``runs`` (in order), running those the folder does not hold."""
-        for run in runs:
-            self._write_sample(run)
-        pending = list({run.key: run for run in runs if not self.finished(run.key)}.values())
-        done, violations = 0, 0
-        for start in range(0, len(pending), self.chunk):
-            chunk = pending[start : start + self.chunk]
+    def rows(self, runs, label="", total=None):
+        """The rows of ``runs`` (in order), running those the folder does not hold.
+
+        ``runs`` is any iterable (:meth:`CampaignSetup.monte_carlo` makes
+        each run as it is asked for): it is taken in chunks of one executor's
+        runs, each chunk's sample files written and its new runs finished
+        before the next chunk is made, so the first run starts once one chunk
+        is made, however many runs follow. ``total`` is the runs' count for
+        the progress (default ``len(runs)``).
+        """
+        total = len(runs) if total is None else total
+        keys, done, violations = [], 0, 0
+        iterator = iter(runs)
+        while chunk := list(itertools.islice(iterator, self.chunk)):
+            pending, repeats = {}, 0
+            for run in chunk:
+                self._write_sample(run)
+                keys.append(run.key)
+                if self.finished(run.key):
+                    done += 1
+                    violations += self._violates(self.folder.rows[run.key])
+                    self._report(done, total, violations, label)
+                elif run.key in pending:  # the same sample twice: one run
+                    repeats += 1
+                else:
+                    pending[run.key] = run
+            done += repeats
+            if not pending:
+                continue
             with self.executor_factory() as executor:
-                futures = {executor.submit(run_point, run): run for run in chunk}
+                futures = {executor.submit(run_point, run): run for run in pending.values()}
                 try:
                     for future in concurrent.futures.as_completed(futures):
                         run = futures[future]
@@ -262,13 +282,20 @@ class Runner:
                         self.folder.append(row)
                         self.computed += 1
                         done += 1
-                        violations += cell_number(row.get("max_constraint_value"), -math.inf) > 0
-                        if self.progress:
-                            self.progress(done, len(pending), violations, label)
+                        violations += self._violates(row)
+                        self._report(done, total, violations, label)
                 finally:
                     for future in futures:
                         future.cancel()
-        return [self.folder.rows[run.key] for run in runs]
+        return [self.folder.rows[key] for key in keys]
+
+    @staticmethod
+    def _violates(row):
+        return cell_number(row.get("max_constraint_value"), -math.inf) > 0
+
+    def _report(self, done, total, violations, label):
+        if self.progress:
+            self.progress(done, total, violations, label)
 
     def finished(self, key):
         """Whether the folder holds ``key``'s outcome: its figures, or the failure of its simulation.

@@ -21,7 +21,7 @@ def test_a_run_is_keyed_by_its_complete_scenario_and_controller():
 
 
 def test_monte_carlo_sample_k_is_the_same_interaction_for_every_controller():
-    proposed, ablf = SETUP.monte_carlo("proposed", 2), SETUP.monte_carlo("ablf", 2)
+    proposed, ablf = list(SETUP.monte_carlo("proposed", 2)), list(SETUP.monte_carlo("ablf", 2))
     assert [run.theta for run in proposed] == [run.theta for run in ablf]
     assert [run.sample for run in proposed] == ["mc-000000", "mc-000001"]
 
@@ -75,3 +75,37 @@ def test_the_smallest_crossings_are_confirmed_first_up_to_the_limit():
     rows.append(crossing("mc-z", 5e-6))  # inside its tolerance
     chosen = crossings_to_confirm(rows, limit=3)
     assert [row["sample"] for row in chosen] == ["mc-7", "mc-6", "mc-5"]
+
+
+def test_a_campaigns_runs_are_made_chunk_by_chunk_and_the_first_runs_before_the_rest_are_made(tmp_path):
+    import concurrent.futures
+    import contextlib
+
+    from safeadmit_drake.verify.runner import Runner, open_campaign
+
+    class Recorder(concurrent.futures.Executor):
+        def submit(self, fn, run):
+            submitted.append(run.sample)
+            future = concurrent.futures.Future()
+            future.set_result({"error": "", "max_constraint_value": -0.1})
+            return future
+
+    made, submitted, progress = [], [], []
+
+    def runs():
+        for run in SETUP.monte_carlo("proposed", 5):
+            made.append(run.sample)
+            assert len(made) <= len(submitted) + 2  # no run is made before the previous chunk has run
+            yield run
+
+    with open_campaign(SETUP, tmp_path) as folder:
+        executor = lambda: contextlib.nullcontext(Recorder())  # noqa: E731
+        runner = Runner(folder, executor, progress=lambda *report: progress.append(report))
+        runner.chunk = 2
+        rows = runner.rows(runs(), "monte carlo", total=5)
+        assert submitted == [f"mc-00000{k}" for k in range(5)] and len(rows) == 5
+        assert [(done, total) for done, total, _, _ in progress] == [(k, 5) for k in range(1, 6)]
+        # Again: every run is found in the folder, none submitted, each still counted by the progress.
+        submitted.clear(), progress.clear()
+        assert runner.rows(SETUP.monte_carlo("proposed", 5), "again", total=5) == rows
+        assert submitted == [] and [done for done, *_ in progress] == [1, 2, 3, 4, 5]
