@@ -19,6 +19,9 @@ def _campaign(tmp_path, text):
     [
         (["--campaign", "no-such-campaign"], "--campaign"),
         (["--runs", "0"], "--runs"),
+        (["--runs", "1000000"], "--runs"),
+        (["--falsify", "1000000"], "--falsify"),
+        (["--config", "/dev/zero"], "--config"),
         (["--falsify", "-1"], "--falsify"),
         (["--seed", "-1"], "--seed"),
         (["--controllers", "proposed,bogus"], "--controllers"),
@@ -36,12 +39,19 @@ def test_bad_input_exits_2_naming_the_field(tmp_path, capsys, extra, field):
     assert not (tmp_path / "c").exists()
 
 
+ALIAS_BOMB = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
+    f"a{k}: &a{k} [{', '.join([f'*a{k - 1}'] * 10)}]\n" for k in range(1, 9)
+)
+"""Nine levels of ten aliases: 10⁹ numbers in a few hundred bytes."""
+
+
 @pytest.mark.parametrize(
     "text, field, words",
     [
         ("force: {peak: {low: 0.8, high: 0.2}}\n", "campaign.force.peak", "inverted range"),
         ("disturbance: {start: {low: 0.5, high: 0.5}}\n", "campaign.disturbance.start", "empty range"),
         ("bogus: 1\n", "campaign.bogus", "unknown field"),
+        (ALIAS_BOMB, "--campaign", "nodes"),
         # A box down to 0.3 of the base: the stiff mode cannot stop f̄ inside its shrunken set.
         ("bound: {offset_scale: {low: 0.3, high: 1.0}}\n", "proposed.stiff", "campaign's extreme sample"),
     ],
@@ -52,6 +62,13 @@ def test_a_bad_campaign_exits_2_naming_the_field(tmp_path, capsys, text, field, 
     err = capsys.readouterr().err
     assert err.startswith(f"safeadmit: error: {field}: ")
     assert words in err
+
+
+def test_a_run_count_beyond_the_limit_is_refused_stating_it(tmp_path, capsys):
+    from safeadmit_drake.verify import MAX_RUNS
+
+    assert main(["verify", "paper-tracking", "--runs", str(MAX_RUNS + 1), "--out", str(tmp_path / "c")]) == 2
+    assert f"must be an integer in [1, {MAX_RUNS}], got {MAX_RUNS + 1}" in capsys.readouterr().err
 
 
 def _rows(folder):
