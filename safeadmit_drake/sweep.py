@@ -37,6 +37,8 @@ import pathlib
 
 import yaml
 
+from safeadmit_drake.arms.config import SingleLinkArm
+from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS
 from safeadmit_drake.scenarios import dump_scenario, load_scenario, read_yaml_file
@@ -61,12 +63,14 @@ __all__ = [
     "format_outcome",
     "grid_points",
     "load_results",
+    "check_grid",
     "open_sweep",
     "parse_grid_option",
     "process_executor",
     "run_point",
     "run_sweep",
     "sweep_manifest",
+    "unread_reason",
     "validate_points",
 ]
 
@@ -75,6 +79,13 @@ METRIC_COLUMNS = SCALAR_METRICS
 
 TIMING_COLUMNS = ("wall_time_s", "realtime_factor")
 """The metric columns that depend on the machine rather than on the run."""
+
+MAX_SWEEP_RUNS = 10_000
+"""Largest number of runs of one sweep (grid points × controllers), checked before any point is made:
+preparing a run takes about 20 ms, its row a few hundred bytes."""
+
+LABEL_FIELDS = ("name", "description")
+"""Fields that name a scenario and change no run: a grid over them is refused."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -248,8 +259,10 @@ def grid_points(scenario, grid, controllers=("proposed",), overrides=(), config_
     Raises
     ------
     ScenarioError
-        Naming ``--config`` when the file cannot be read.
+        Naming ``--config`` when the file cannot be read, or ``--grid``
+        (see :func:`check_grid`).
     """
+    check_grid(grid, controllers)
     config_text = None if config_file is None else read_yaml_file(config_file, "--config")
     paths = list(grid)
     columns = [[value_text(value) for value in grid[path]] for path in paths]
@@ -267,15 +280,82 @@ def grid_points(scenario, grid, controllers=("proposed",), overrides=(), config_
     ]
 
 
+def check_grid(grid, controllers):
+    """Refuse a grid beyond :data:`MAX_SWEEP_RUNS` runs, or over a field that no run of it reads.
+
+    A sweep runs each of ``controllers`` at every point, so a grid over
+    ``controllers`` would only relabel the rows, as would one over a label
+    (:data:`LABEL_FIELDS`) or over the section of a controller the sweep
+    does not run (each controller reads its own section only).
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``--grid``, with the limit or the path in the message.
+    """
+    sizes = [len(values) for values in grid.values()]
+    count = math.prod(sizes) * len(controllers)
+    if count > MAX_SWEEP_RUNS:
+        shape = " × ".join(f"{size} values of {path}" for size, path in zip(sizes, grid, strict=True))
+        raise ScenarioError(
+            "--grid",
+            f"{shape} × {len(controllers)} controllers = {count} runs, beyond the limit of {MAX_SWEEP_RUNS}",
+        )
+    for path in grid:
+        head = path.split(".")[0]
+        if head == "controllers":
+            raise ScenarioError(
+                "--grid",
+                "controllers: every point runs each controller of the sweep; choose them with "
+                "--controller NAME (repeatable)",
+            )
+        if head in LABEL_FIELDS:
+            raise ScenarioError("--grid", f"{path}: a label, which changes no run")
+        if head in CONTROLLER_NAMES and head not in controllers:
+            raise ScenarioError(
+                "--grid",
+                f"{path}: only the {head} controller reads it, and the sweep runs {', '.join(controllers)}",
+            )
+
+
+def unread_reason(scenario, path):
+    """Why no run of ``scenario`` reads the field at ``path``, or None when some run may.
+
+    The force reads ``amplitude``, ``times`` and ``values``, or ``bumps``
+    by its ``profile``; a disabled disturbance reads nothing but
+    ``enabled``; only a ``!SingleLinkArm`` arm reads ``hardware``.
+    """
+    keys = path.split(".")
+    profile = scenario.force.profile
+    readers = {"times": "table", "values": "table", "bumps": "bumps"}
+    if keys[0] == "force" and len(keys) > 1 and keys[1] in (*readers, "amplitude"):
+        wanted = readers.get(keys[1])
+        if wanted is not None and profile != wanted:
+            return f"force.profile is {profile}, not {wanted}"
+        if wanted is None and profile in readers.values():
+            return f"force.profile is {profile}, which has no amplitude"
+    if keys[0] == "disturbance" and keys[1:] != ["enabled"] and not scenario.disturbance.enabled:
+        return "disturbance.enabled is false"
+    if keys[0] == "hardware" and not isinstance(scenario.arm, SingleLinkArm):
+        return f"only a !SingleLinkArm arm reads it, and the arm is !{type(scenario.arm).__name__}"
+    return None
+
+
 def validate_points(points):
     """Load every point's scenario, so that the first bad field raises before any run.
 
     Raises
     ------
     ScenarioError
+        Naming the bad field, or ``--grid`` for a grid path that the
+        point's run does not read (:func:`unread_reason`).
     """
     for point in points:
-        point.load()
+        scenario = point.load()
+        for path, _ in point.parameters:
+            reason = unread_reason(scenario, path)
+            if reason is not None:
+                raise ScenarioError("--grid", f"{path}: no run reads it here: {reason}")
 
 
 def _task_axes(points):

@@ -210,6 +210,66 @@ def test_bad_grid_exits_2_naming_the_field(tmp_path, capsys, grid, field):
     assert not out.exists()
 
 
+HUNDREDS = ",".join(f"{k + 1}e-4" for k in range(300))
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        # 300 × 300 values: refused before any point is made (making them takes minutes).
+        (
+            ["--grid", f"proposed.hysteresis={HUNDREDS}", "--grid", f"witness_accuracy={HUNDREDS}"],
+            f"300 values of proposed.hysteresis × 300 values of witness_accuracy × 1 controllers = 90000 "
+            f"runs, beyond the limit of {sweep.MAX_SWEEP_RUNS}",
+        ),
+        # Every point runs every controller of the sweep: a grid over them only relabels its rows.
+        (["--grid", "controllers=[proposed];[ablf]"], "controllers: every point runs each controller"),
+        (["--grid", "name=a,b"], "name: a label"),
+        (["--grid", "ablf.kappa1=1,2"], "ablf.kappa1: only the ablf controller reads it"),
+        (
+            ["--grid", "force.times=[0,1],[0,2]"],
+            "force.times: no run reads it here: force.profile is paper-smooth",
+        ),
+        (
+            [
+                "--grid",
+                "force.amplitude=[1,0],[2,0]",
+                "--set",
+                "force.profile=bumps",
+                "--set",
+                "force.bumps=[[11,0.5,0,1,0]]",
+            ],
+            "force.amplitude: no run reads it here",
+        ),
+        (
+            ["--grid", "disturbance.seed=1,2", "--set", "disturbance.enabled=false"],
+            "disturbance.enabled is false",
+        ),
+        (
+            ["--grid", "hardware.inertia=0.1,0.2"],
+            "hardware.inertia: no run reads it here: only a !SingleLinkArm",
+        ),
+        (["--grid", "proposed.hysteresis=1e-3", "--config", "/dev/zero"], "--config: /dev/zero is larger"),
+    ],
+)
+def test_a_grid_that_would_not_change_the_runs_or_is_too_large_exits_2(tmp_path, capsys, args, message):
+    out = tmp_path / "never"
+    assert main(["sweep", "paper-tracking", *args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("safeadmit: error: ") and err.count("\n") == 1
+    assert message in err and ("--grid: " in err or "--config" in message)
+    assert not out.exists()
+
+
+def test_a_grid_over_a_section_or_field_that_the_runs_read_is_accepted():
+    points = sweep.grid_points("paper-tracking", {"ablf.kappa1": ["1", "2"]}, controllers=("ablf",))
+    sweep.validate_points(points)
+    table = ["force.profile=table", "force.values=[[0,0],[1,0]]"]
+    points = sweep.grid_points("paper-tracking", {"force.times": ["[0,1]", "[0,2]"]}, overrides=table)
+    sweep.validate_points(points)
+    assert len({point.key for point in points}) == 2
+
+
 @pytest.mark.parametrize(
     "option, limit",
     [
