@@ -10,7 +10,7 @@ import sys
 import time
 
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenarios import load_scenario, scenario_names
+from safeadmit_drake.scenarios import applied_settings, load_scenario, scenario_names
 
 
 def _parser():
@@ -148,7 +148,8 @@ def _run(args):
     validate_scenario(scenario)  # every controller, before any run; each run builds its diagram once
     out = pathlib.Path(args.out or f"results/{scenario.name}")
     with FolderLock(out):
-        writer = RunWriter(out, scenario, overwrite=args.overwrite)
+        settings = applied_settings(args.scenario, args.config, args.overrides, args.duration)
+        writer = RunWriter(out, scenario, overwrite=args.overwrite, settings=settings)
         if workers > 1:
             from safeadmit_drake import sweep_workers
             from safeadmit_drake.parallel_run import run_in_workers

@@ -290,6 +290,10 @@ class RunWriter:
     scenario : Scenario
     overwrite : bool
         Accept a folder that holds files no run wrote, and remove them.
+    settings : dict, optional
+        What the command applied to the scenario
+        (:func:`~safeadmit_drake.scenarios.applied_settings`), recorded as
+        ``settings`` in ``summary.json`` (None when not given).
 
     Raises
     ------
@@ -298,12 +302,12 @@ class RunWriter:
         ``overwrite`` is false; nothing is removed then.
     """
 
-    def __init__(self, out_dir, scenario, overwrite=False):
+    def __init__(self, out_dir, scenario, overwrite=False, settings=None):
         self.out = pathlib.Path(out_dir)
         self.out.mkdir(parents=True, exist_ok=True)
         _clear_earlier_outputs(self.out, overwrite)
         self.scenario = scenario
-        self.summary = {"scenario": scenario.name, "runs": {}}
+        self.summary = {"scenario": scenario.name, "settings": settings, "runs": {}}
         self._runs = {}  # position -> RenderedRun
         self._writer_files = []
         self._write("scenario.yaml", lambda tmp: tmp.write_text(dump_scenario(scenario)))

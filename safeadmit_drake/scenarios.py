@@ -211,6 +211,24 @@ def load_scenario(source, config_file=None, overrides=(), duration=None, config_
     return scenario
 
 
+def applied_settings(source, config_file=None, overrides=(), duration=None):
+    """What a command applied to its scenario, as its reports record it.
+
+    Returns
+    -------
+    dict
+        ``scenario`` (the name, file or text given), ``config`` (the
+        ``--config`` path or None), ``overrides`` (every ``--set``, in order)
+        and ``duration`` (``--duration`` or None).
+    """
+    return {
+        "scenario": str(source),
+        "config": None if config_file is None else str(config_file),
+        "overrides": list(overrides),
+        "duration": duration,
+    }
+
+
 def _source_text(source):
     """``(name, YAML text, field)`` of a scenario name, YAML file or YAML text.
 

@@ -6,6 +6,7 @@ import sys
 import pytest
 
 from safeadmit_drake.cli import main
+from safeadmit_drake.scenario_domains import MAX_YAML_BYTES
 
 
 def test_list_names_the_scenarios(capsys):
@@ -21,6 +22,12 @@ def test_run_writes_summary_series_and_figures(tmp_path, capsys):
     assert code == 0
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "paper-tracking"
+    assert summary["settings"] == {
+        "scenario": "paper-tracking",
+        "config": None,
+        "overrides": ["disturbance.enabled=false"],
+        "duration": 13.0,
+    }
     run = summary["runs"]["proposed"]
     for key in (
         "max_constraint_value",
@@ -97,3 +104,27 @@ def test_malformed_yaml_config_from_the_shell(tmp_path):
     assert done.returncode == 2
     assert done.stderr.startswith("safeadmit: error: --config: malformed YAML")
     assert "Traceback" not in done.stderr
+
+
+@pytest.mark.parametrize(
+    "content, message",
+    [
+        (b"\xff\xfe\x00\x01binary", "is not UTF-8 text"),
+        (b"", "expected a mapping of scenario fields, got an empty document"),
+        (b"- 1\n- 2\n", "expected a mapping of scenario fields, got a list"),
+        (None, f"/dev/zero is larger than the limit of {MAX_YAML_BYTES} bytes"),
+    ],
+)
+def test_an_input_file_that_is_no_yaml_mapping_exits_2_naming_it(tmp_path, capsys, content, message):
+    path = "/dev/zero" if content is None else tmp_path / "input.yaml"
+    if content is not None:
+        path.write_bytes(content)
+    out = tmp_path / "never"
+    assert main(["run", "paper-tracking", "--config", str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("safeadmit: error: --config: ") and message in err and err.count("\n") == 1
+    if content is not None:  # the same file as SCENARIO is named by its path
+        assert main(["run", str(path), "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("safeadmit: error: ") and str(path) in err and err.count("\n") == 1
+    assert not out.exists()

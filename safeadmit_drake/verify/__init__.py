@@ -12,6 +12,7 @@ report (:mod:`~safeadmit_drake.verify.report`): ``verification.md``,
 
 import dataclasses
 import datetime
+import functools
 import json
 import math
 import pathlib
@@ -21,8 +22,14 @@ import time
 from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.diagrams import validate_scenario
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenarios import load_scenario, read_yaml_file
-from safeadmit_drake.verify.campaign import Campaign, Range, campaign_names, load_campaign
+from safeadmit_drake.scenarios import dump_scenario, load_scenario, read_yaml_file
+from safeadmit_drake.verify.campaign import (
+    Campaign,
+    Range,
+    assumption_fields,
+    campaign_names,
+    load_campaign,
+)
 from safeadmit_drake.verify.report import (
     evidence,
     failure_kind,
@@ -30,6 +37,7 @@ from safeadmit_drake.verify.report import (
     plot_margins,
     plot_worst,
     write_report,
+    write_summary,
 )
 from safeadmit_drake.verify.runner import (
     GUARANTEED_REFERENCE,
@@ -106,6 +114,8 @@ def prepare(
     if unknown or not names:
         raise ScenarioError("--controllers", f"unknown {unknown}; expected some of {list(CONTROLLER_NAMES)}")
     space = SampleSpace(spec, base)
+    _refuse_drawn_overrides(scenario, config_file, spec, overrides, space)
+    campaign_only = load_scenario(scenario, None, spec.overrides)
     extreme = space.scenario(space.extreme())
     for name in names:
         extreme.controllers = [name]
@@ -125,8 +135,63 @@ def prepare(
         seed=seed,
         config_text=config_text,
         overrides=tuple(overrides),
+        config_file=None if config_file is None else str(config_file),
+        changed_assumptions=changed_assumptions(campaign_only, base, assumption_fields(spec)),
     )
     return setup, names
+
+
+def _refuse_drawn_overrides(scenario, config_file, spec, overrides, space):
+    """Refuse a ``--set`` that changes the base scenario but no sample: a field the campaign sets anew.
+
+    The samples are compared at the campaign's extreme θ, with and without
+    the override (the sampler writes a drawn field whatever its base value).
+
+    Raises
+    ------
+    ScenarioError
+        Naming the overridden field.
+    """
+    theta = space.extreme()
+    sample = dump_scenario(space.scenario(theta))
+    for index, item in enumerate(overrides):
+        others = [*spec.overrides, *overrides[:index], *overrides[index + 1 :]]
+        without = load_scenario(scenario, config_file, others)
+        if dump_scenario(without) == dump_scenario(space.base):
+            continue  # the override sets what the scenario already has
+        other_space = SampleSpace(spec, without)
+        if other_space.size == space.size and dump_scenario(other_space.scenario(theta)) == sample:
+            path = item.partition("=")[0].strip()
+            raise ScenarioError(
+                path,
+                "the campaign sets it anew in every run (from its ranges and horizon), so this --set "
+                "would change no run",
+            )
+
+
+def changed_assumptions(reference, base, fields):
+    """``path=value`` of each of ``fields`` whose value in ``base`` differs from ``reference``'s.
+
+    ``reference`` is the scenario with the campaign's own overrides only;
+    ``base`` has ``--config`` and ``--set`` applied too.
+    """
+    changed = []
+    for path in fields:
+        try:
+            old, new = (functools.reduce(getattr, path.split("."), node) for node in (reference, base))
+        except AttributeError:
+            continue  # a field of another arm or controller section
+        if old != new:
+            changed.append(f"{path}={new}")
+    return tuple(changed)
+
+
+def campaign_title(setup):
+    """The report's title: the campaign, its scenario and any override of a field its assumptions rest on."""
+    title = f"Campaign {setup.campaign_name} on {setup.scenario}"
+    if setup.changed_assumptions:
+        title += f", with overrides that change its assumptions: {', '.join(setup.changed_assumptions)}"
+    return title
 
 
 def verify(
@@ -203,9 +268,10 @@ def verify(
         _log_call(out, setup, controllers, runs, falsify_evaluations, runner.computed, elapsed)
         notes = [*_failures(rows), *_notes(setup, out)]
         report = out / "verification.md"
+        write_summary(out / "summary.json", campaign_title(setup), setup.settings(), items)
         write_report(
             report,
-            f"Campaign {setup.campaign_name} on {setup.scenario}",
+            campaign_title(setup),
             items,
             worst_cases,
             notes,
@@ -313,5 +379,30 @@ def _notes(setup, out):
         "",
         f"Campaign: `{setup.campaign_name}`, seed {setup.seed}, horizon {setup.campaign.horizon:g} s, "
         f"{setup.space.size} sampled coordinates: {', '.join(setup.space.names)}.",
+        "",
+        *_settings_lines(setup),
     ]
+    return lines
+
+
+def _settings_lines(setup):
+    """What every run of the campaign had applied: the campaign's overrides, ``--config``, each ``--set``."""
+    def code(items):
+        return ", ".join(f"`{item}`" for item in items) or "none"
+
+    lines = [
+        "## Settings",
+        "",
+        f"- scenario: `{setup.scenario}`",
+        f"- the campaign's overrides: {code(setup.campaign.overrides)}",
+        f"- `--config`: {code([setup.config_file] if setup.config_file else [])}"
+        + (" (its text is in campaign.yaml)" if setup.config_file else ""),
+        f"- `--set`: {code(setup.overrides)}",
+    ]
+    if setup.changed_assumptions:
+        lines += [
+            "",
+            f"These change fields the campaign's assumptions rest on: {code(setup.changed_assumptions)}. "
+            "Its runs test other assumptions than the campaign states.",
+        ]
     return lines

@@ -186,6 +186,20 @@ def load_campaign(source):
     return campaign
 
 
+def assumption_fields(campaign=None):
+    """The fields whose values the campaigns' assumptions rest on: those a campaign's ``overrides`` set.
+
+    Each named campaign breaks one assumption of the paper, some by a
+    controller setting (``proposed.switching_law=off``,
+    ``proposed.gain_init=zero``); a run whose setting of such a field
+    differs from its campaign's tests other assumptions than the
+    campaign's. The fields are those the named campaigns' overrides set,
+    and ``campaign``'s own.
+    """
+    specs = [load_campaign(name) for name in campaign_names()] + ([campaign] if campaign else [])
+    return sorted({item.partition("=")[0].strip() for spec in specs for item in spec.overrides})
+
+
 def _check_known_fields(raw, cls, prefix):
     """Name the first key of ``raw`` that is not a field of ``cls`` (or of a nested dataclass)."""
     hints = field_hints(cls)

@@ -1,6 +1,8 @@
-"""A campaign's report: counts, confidence bounds, worst cases and figures (``verification.md``)."""
+"""A campaign's report: counts, confidence bounds, worst cases and figures (``verification.md``,
+``summary.json``)."""
 
 import dataclasses
+import json
 import math
 
 import matplotlib
@@ -9,6 +11,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from safeadmit_drake.reporting import strict_json  # noqa: E402
 from safeadmit_drake.results_folder import atomic_path, atomic_write_text  # noqa: E402
 from safeadmit_drake.verify.runner import cell_number, crosses_beyond_tolerance  # noqa: E402
 from safeadmit_drake.verify.statistics import clopper_pearson_upper  # noqa: E402
@@ -238,6 +241,23 @@ def plot_worst(result, scenario, title, path):
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     plt.close(fig)
+
+
+def write_summary(path, title, settings, items):
+    """The campaign's ``summary.json``: its title, what it applied and each controller's counts and bounds.
+
+    Strict JSON: a figure that is not finite is null.
+    """
+    controllers = {
+        item.controller: {
+            **dataclasses.asdict(item),
+            "upper_bound": item.upper_bound,
+            "reference_upper_bound": item.reference_upper_bound,
+        }
+        for item in items
+    }
+    summary = {"title": title, "settings": settings, "confidence": CONFIDENCE, "controllers": controllers}
+    atomic_write_text(path, json.dumps(strict_json(summary), indent=2, allow_nan=False) + "\n")
 
 
 def write_report(path, heading, items, worst_cases, notes, paired="", paired_switched=""):

@@ -30,7 +30,7 @@ import pathlib
 import numpy as np
 
 from safeadmit_drake.results_folder import atomic_write_text
-from safeadmit_drake.scenarios import dump_scenario
+from safeadmit_drake.scenarios import applied_settings, dump_scenario
 from safeadmit_drake.sweep import METRIC_COLUMNS, SweepPoint, run_point
 from safeadmit_drake.sweep_table import SweepFolder, dump_manifest
 from safeadmit_drake.verify.sampling import monte_carlo_theta
@@ -150,6 +150,10 @@ class CampaignSetup:
     ``scenario`` is the SCENARIO argument (a name or a file), ``base`` the
     loaded base scenario (campaign overrides and ``--set`` applied),
     ``space`` its :class:`~safeadmit_drake.verify.sampling.SampleSpace`.
+    ``config_file`` is the ``--config`` path (its text is ``config_text``)
+    and ``changed_assumptions`` the ``path=value`` of each field its
+    campaign's assumptions rest on that ``--config`` or ``--set`` changed.
+    Neither is in the manifest: a campaign is its texts and settings.
     """
 
     scenario: str
@@ -160,6 +164,18 @@ class CampaignSetup:
     seed: int
     config_text: str = None
     overrides: tuple = ()
+    config_file: str = None
+    changed_assumptions: tuple = ()
+
+    def settings(self):
+        """What the campaign applied, as its ``summary.json`` records it."""
+        return {
+            **applied_settings(self.scenario, self.config_file, self.overrides),
+            "campaign": self.campaign_name,
+            "campaign_overrides": list(self.campaign.overrides),
+            "seed": self.seed,
+            "changed_assumptions": list(self.changed_assumptions),
+        }
 
     def manifest(self):
         return {

@@ -1,6 +1,7 @@
 """Campaign runs: their identity, their confirmation runs, and the manifest that guards a folder."""
 
 import numpy as np
+import pytest
 import yaml
 
 from safeadmit_drake.scenarios import load_scenario
@@ -109,3 +110,46 @@ def test_a_campaigns_runs_are_made_chunk_by_chunk_and_the_first_runs_before_the_
         submitted.clear(), progress.clear()
         assert runner.rows(SETUP.monte_carlo("proposed", 5), "again", total=5) == rows
         assert submitted == [] and [done for done, *_ in progress] == [1, 2, 3, 4, 5]
+
+
+def test_overrides_of_the_fields_the_assumptions_rest_on_are_named(tmp_path):
+    from safeadmit_drake.verify import campaign_title
+    from safeadmit_drake.verify.campaign import assumption_fields
+
+    assert {"proposed.gain_init", "proposed.switching_law"} <= set(assumption_fields())
+    assert SETUP.changed_assumptions == ()
+    assert campaign_title(SETUP) == "Campaign within-assumptions on paper-tracking"
+    zero, _ = prepare("paper-tracking", runs=1, overrides=["proposed.gain_init=zero"])
+    assert zero.changed_assumptions == ("proposed.gain_init=zero",)
+    assert campaign_title(zero).endswith(
+        ", with overrides that change its assumptions: proposed.gain_init=zero"
+    )
+    # The campaign that sets the gain to zero itself: the same --set changes nothing; the other value does.
+    own, _ = prepare("paper-tracking", "gain-init-zero", runs=1, overrides=["proposed.gain_init=zero"])
+    assert own.changed_assumptions == ()
+    back, _ = prepare("paper-tracking", "gain-init-zero", runs=1, overrides=["proposed.gain_init=nominal"])
+    assert back.changed_assumptions == ("proposed.gain_init=nominal",)
+    config = tmp_path / "off.yaml"
+    config.write_text("proposed: {switching_law: 'off'}\n")
+    off, _ = prepare("paper-tracking", runs=1, config_file=config)
+    assert off.changed_assumptions == ("proposed.switching_law=off",)
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["duration=5", "force.profile=paper-literal", "desired_position=[0, 0]", "disturbance.seed=3"],
+)
+def test_a_set_of_a_field_the_campaign_draws_is_refused(override):
+    from safeadmit_drake.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="the campaign sets it anew in every run") as info:
+        prepare("paper-tracking", runs=1, overrides=[override])
+    assert info.value.field == override.partition("=")[0]
+
+
+def test_a_set_that_the_samples_keep_is_accepted():
+    setup, _ = prepare(
+        "paper-tracking", runs=1, overrides=["disturbance.sample_rate=500", "bound.offset=[0.26, 0.36]"]
+    )
+    sample = load_scenario("paper-tracking", config_text=next(setup.monte_carlo("proposed", 1)).config_text)
+    assert sample.disturbance.sample_rate == 500.0

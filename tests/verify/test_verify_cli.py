@@ -116,11 +116,30 @@ def test_a_campaign_resumes_extends_and_its_worst_case_replays(tmp_path, capsys)
     assert [row["phase"] for row in _rows(out)].count("monte-carlo") == 4
 
 
-def test_another_seed_is_refused_in_the_folder(tmp_path, capsys):
+def test_another_seed_is_refused_in_the_folder_and_the_report_says_what_was_run(tmp_path, capsys):
     out = tmp_path / "campaign"
+    config = tmp_path / "slow-switch.yaml"
+    config.write_text("proposed: {hysteresis: 0.002}\n")
     argv = ["verify", "paper-tracking", "--runs", "1", "--workers", "1", "--out", str(out)]
+    argv += ["--config", str(config), "--set", "proposed.gain_init=zero"]
+    argv += ["--set", "disturbance.sample_rate=500"]
     assert main(argv) in (0, 1)
     capsys.readouterr()
+    # The gain starting at zero breaks an assumption of within-assumptions: the title says so.
+    report = (out / "verification.md").read_text()
+    assert report.startswith(
+        "# Campaign within-assumptions on paper-tracking, with overrides that change its assumptions: "
+        "proposed.gain_init=zero\n"
+    )
+    assert f"- `--config`: `{config}`" in report
+    assert "- `--set`: `proposed.gain_init=zero`, `disturbance.sample_rate=500`" in report
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["title"] == report.splitlines()[0].removeprefix("# ")
+    settings = summary["settings"]
+    assert settings["config"] == str(config)
+    assert settings["changed_assumptions"] == ["proposed.gain_init=zero"]
+    assert settings["overrides"] == ["proposed.gain_init=zero", "disturbance.sample_rate=500"]
+    assert summary["controllers"]["proposed"]["runs"] == 1
     assert main([*argv, "--seed", "7"]) == 2
     err = capsys.readouterr().err
     assert err.startswith(
