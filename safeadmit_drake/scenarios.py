@@ -13,7 +13,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
-from safeadmit_drake.arms.config import ArmConfig, UrdfArm
+from safeadmit_drake.arms.config import ArmConfig, SingleLinkArm, UrdfArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import MAX_YAML_BYTES, MAX_YAML_NODES, check_scenario, field_hints
@@ -139,6 +139,11 @@ class _ScenarioFields:
     log_period: float = 0.01
     witness_accuracy: typing.Optional[float] = 1e-2
     max_steps: int = 1_000_000
+
+
+def reads_hardware(scenario):
+    """Whether a run of ``scenario`` reads its ``hardware`` section: only the single link's does."""
+    return isinstance(scenario.arm, SingleLinkArm)
 
 
 def _controller_sections():

@@ -37,11 +37,10 @@ import pathlib
 
 import yaml
 
-from safeadmit_drake.arms.config import SingleLinkArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS
-from safeadmit_drake.scenarios import dump_scenario, load_scenario, read_yaml_file
+from safeadmit_drake.scenarios import dump_scenario, load_scenario, read_yaml_file, reads_hardware
 from safeadmit_drake.sweep_table import (
     CSV_NAME,
     MANIFEST_FORMAT,
@@ -323,7 +322,8 @@ def unread_reason(scenario, path):
 
     The force reads ``amplitude``, ``times`` and ``values``, or ``bumps``
     by its ``profile``; a disabled disturbance reads nothing but
-    ``enabled``; only a ``!SingleLinkArm`` arm reads ``hardware``.
+    ``enabled``; only the single link reads ``hardware``
+    (:func:`~safeadmit_drake.scenarios.reads_hardware`).
     """
     keys = path.split(".")
     profile = scenario.force.profile
@@ -336,8 +336,8 @@ def unread_reason(scenario, path):
             return f"force.profile is {profile}, which has no amplitude"
     if keys[0] == "disturbance" and keys[1:] != ["enabled"] and not scenario.disturbance.enabled:
         return "disturbance.enabled is false"
-    if keys[0] == "hardware" and not isinstance(scenario.arm, SingleLinkArm):
-        return f"only a !SingleLinkArm arm reads it, and the arm is !{type(scenario.arm).__name__}"
+    if keys[0] == "hardware" and not reads_hardware(scenario):
+        return f"the arm, !{type(scenario.arm).__name__}, does not read it"
     return None
 
 

@@ -247,7 +247,7 @@ HUNDREDS = ",".join(f"{k + 1}e-4" for k in range(300))
         ),
         (
             ["--grid", "hardware.inertia=0.1,0.2"],
-            "hardware.inertia: no run reads it here: only a !SingleLinkArm",
+            "hardware.inertia: no run reads it here: the arm, !UrdfArm, does not read it",
         ),
         (["--grid", "proposed.hysteresis=1e-3", "--config", "/dev/zero"], "--config: /dev/zero is larger"),
     ],
