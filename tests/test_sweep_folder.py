@@ -68,7 +68,10 @@ def test_the_manifest_records_the_base_scenario_and_the_settings(tmp_path):
             '--grid: {"proposed.hysteresis": ["1e-3", "1e-2"]} in the folder, '
             '{"proposed.stiff.stiffness": ["[40,40]"]} now',
         ),
-        ({"extra": ["--controller", "ppc"]}, '--controller: ["proposed"] in the folder, ["ppc"] now'),
+        (
+            {"extra": ["--controller", "proposed", "--controller", "ppc"]},
+            '--controller: ["proposed"] in the folder, ["proposed", "ppc"] now',
+        ),
         ({"extra": ["--config", "CONFIG"]}, "--config: none in the folder, given now"),
     ],
 )
