@@ -261,57 +261,56 @@ class Runner:
         """The rows of ``runs`` (in order), running those the folder does not hold.
 
         ``runs`` is any iterable (:meth:`CampaignSetup.monte_carlo` makes
-        each run as it is asked for): it is taken in chunks of one executor's
-        runs, each chunk's sample files written and its new runs finished
-        before the next chunk is made, so the first run starts once one chunk
-        is made, however many runs follow. ``total`` is the runs' count for
-        the progress (default ``len(runs)``).
+        each run as it is asked for), taken in chunks of one executor's runs:
+        each run is submitted as soon as it is made and its sample file
+        written, each row written as soon as its run is back, and a chunk's
+        runs finish before the next chunk is made, so the first run starts
+        once it is made, however many follow. ``total`` is the runs' count
+        for the progress (default ``len(runs)``).
         """
         total = len(runs) if total is None else total
-        keys, done, violations = [], 0, 0
+        keys, count = [], {"done": 0, "violations": 0}
+
+        def account(row):
+            count["done"] += 1
+            count["violations"] += cell_number(row.get("max_constraint_value"), -math.inf) > 0
+            if self.progress:
+                self.progress(count["done"], total, count["violations"], label)
+
+        def record(future, run):
+            try:
+                row = {**future.result(), **run.identity_row()}
+            except Exception as error:  # e.g. a worker process died
+                row = {**run.identity_row(), "error": f"{type(error).__name__}: {error}"}
+            self.folder.append(row)
+            self.computed += 1
+            account(row)
+
         iterator = iter(runs)
-        while chunk := list(itertools.islice(iterator, self.chunk)):
-            pending, repeats = {}, 0
-            for run in chunk:
-                self._write_sample(run)
-                keys.append(run.key)
-                if self.finished(run.key):
-                    done += 1
-                    violations += self._violates(self.folder.rows[run.key])
-                    self._report(done, total, violations, label)
-                elif run.key in pending:  # the same sample twice: one run
-                    repeats += 1
-                else:
-                    pending[run.key] = run
-            done += repeats
-            if not pending:
-                continue
+        for first in iterator:
+            chunk = itertools.chain([first], itertools.islice(iterator, self.chunk - 1))
             with self.executor_factory() as executor:
-                futures = {executor.submit(run_point, run): run for run in pending.values()}
+                futures, submitted, repeats = {}, set(), 0
                 try:
-                    for future in concurrent.futures.as_completed(futures):
-                        run = futures[future]
-                        try:
-                            row = {**future.result(), **run.identity_row()}
-                        except Exception as error:  # e.g. a worker process died
-                            row = {**run.identity_row(), "error": f"{type(error).__name__}: {error}"}
-                        self.folder.append(row)
-                        self.computed += 1
-                        done += 1
-                        violations += self._violates(row)
-                        self._report(done, total, violations, label)
+                    for run in chunk:
+                        self._write_sample(run)
+                        keys.append(run.key)
+                        if self.finished(run.key):
+                            account(self.folder.rows[run.key])
+                        elif run.key in submitted:  # the same sample twice: one run
+                            repeats += 1
+                        else:
+                            futures[executor.submit(run_point, run)] = run
+                            submitted.add(run.key)
+                        for future in [future for future in futures if future.done()]:
+                            record(future, futures.pop(future))
+                    for future in concurrent.futures.as_completed(list(futures)):
+                        record(future, futures.pop(future))
                 finally:
                     for future in futures:
                         future.cancel()
+            count["done"] += repeats
         return [self.folder.rows[key] for key in keys]
-
-    @staticmethod
-    def _violates(row):
-        return cell_number(row.get("max_constraint_value"), -math.inf) > 0
-
-    def _report(self, done, total, violations, label):
-        if self.progress:
-            self.progress(done, total, violations, label)
 
     def finished(self, key):
         """Whether the folder holds ``key``'s outcome: its figures, or the failure of its simulation.

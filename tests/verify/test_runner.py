@@ -78,7 +78,7 @@ def test_the_smallest_crossings_are_confirmed_first_up_to_the_limit():
     assert [row["sample"] for row in chosen] == ["mc-7", "mc-6", "mc-5"]
 
 
-def test_a_campaigns_runs_are_made_chunk_by_chunk_and_the_first_runs_before_the_rest_are_made(tmp_path):
+def test_a_campaigns_runs_are_submitted_as_they_are_made_chunk_by_chunk(tmp_path):
     import concurrent.futures
     import contextlib
 
@@ -91,12 +91,12 @@ def test_a_campaigns_runs_are_made_chunk_by_chunk_and_the_first_runs_before_the_
             future.set_result({"error": "", "max_constraint_value": -0.1})
             return future
 
-    made, submitted, progress = [], [], []
+    submitted, progress = [], []
 
     def runs():
-        for run in SETUP.monte_carlo("proposed", 5):
-            made.append(run.sample)
-            assert len(made) <= len(submitted) + 2  # no run is made before the previous chunk has run
+        for k, run in enumerate(SETUP.monte_carlo("proposed", 5)):
+            assert len(submitted) == k  # each run went to the executor as soon as it was made
+            assert len(folder.rows) >= k // 2 * 2  # and the runs of the chunks before it have their rows
             yield run
 
     with open_campaign(SETUP, tmp_path) as folder:
