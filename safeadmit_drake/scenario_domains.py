@@ -19,7 +19,8 @@ the resource limits, which bound a run's time and memory:
 The input itself is bounded before it is parsed: a YAML file (a scenario,
 ``--config``, ``--campaign``) of at most :data:`MAX_YAML_BYTES` bytes,
 whose document holds at most :data:`MAX_YAML_NODES` nodes once its aliases
-are expanded (counted while it is composed, :mod:`safeadmit_drake.scenarios`).
+are expanded and no list longer than :data:`MAX_FORCE_TABLE_ROWS`, counted on
+the parser's events (:func:`safeadmit_drake.scenarios.check_yaml_size`).
 
 Semantic checks between fields (ξ_d inside the box, the A_2 condition, …)
 are the designs' (:mod:`safeadmit_drake.validation`, :mod:`safeadmit_drake.controllers`);

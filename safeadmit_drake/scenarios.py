@@ -16,7 +16,13 @@ from pydrake.systems.analysis import SimulatorConfig
 from safeadmit_drake.arms.config import ArmConfig, SingleLinkArm, UrdfArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenario_domains import MAX_YAML_BYTES, MAX_YAML_NODES, check_scenario, field_hints
+from safeadmit_drake.scenario_domains import (
+    MAX_FORCE_TABLE_ROWS,
+    MAX_YAML_BYTES,
+    MAX_YAML_NODES,
+    check_scenario,
+    field_hints,
+)
 
 
 @dataclasses.dataclass
@@ -302,7 +308,7 @@ def apply_override(scenario, item):
         try:
             value = _load_yaml(text)
         except YamlTooLarge as error:
-            raise ScenarioError(path, str(error)) from None
+            raise ScenarioError(".".join(filter(None, (path, error.path))), str(error)) from None
         except yaml.YAMLError:
             raise ScenarioError(path, f"malformed value {text!r}") from None
         if typing.get_origin(hint) is list and not isinstance(value, list):
@@ -323,22 +329,39 @@ def apply_override(scenario, item):
 
 
 class YamlTooLarge(yaml.YAMLError):
-    """A YAML document with more than :data:`~safeadmit_drake.scenario_domains.MAX_YAML_NODES` nodes."""
+    """A YAML document beyond a limit of :func:`check_yaml_size`; ``path`` locates a list too long."""
+
+    def __init__(self, message, path=""):
+        super().__init__(message)
+        self.path = path
 
 
 _EVENT_PARSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 """The parser of :func:`check_yaml_size`: libyaml's where PyYAML has it (ten times faster)."""
 
 
-def check_yaml_size(text, limit=MAX_YAML_NODES):
-    """Refuse YAML ``text`` whose document has more than ``limit`` nodes once its aliases are expanded.
+class _Open:
+    """A collection being parsed: its anchor, its size so far (aliases expanded), its items, its key."""
+
+    def __init__(self, anchor, mapping):
+        self.anchor, self.mapping, self.size, self.items, self.key = anchor, mapping, 1, 0, None
+
+    def where(self):
+        """The path segment of the item being parsed."""
+        return f".{self.key}" if self.mapping else f"[{self.items}]"
+
+
+def check_yaml_size(text, limit=MAX_YAML_NODES, rows=MAX_FORCE_TABLE_ROWS):
+    """Refuse YAML ``text`` beyond ``limit`` nodes once its aliases are expanded, or a list beyond ``rows``.
 
     The count runs on the parser's events, before any node is composed or
     value built: an alias counts as the whole node it repeats, so a file of
     a few kilobytes that nested aliases expand into billions of values is
-    refused as soon as the running count passes ``limit``. An alias of a
-    collection still open (a recursive document) is refused too. Malformed
-    text is left to the loader, which says where.
+    refused as soon as the running count passes ``limit``. No scenario field
+    holds more than ``rows`` items (a force table's), so a longer list is
+    refused too, naming its path. An alias of a collection still open (a
+    recursive document) is refused. Malformed text is left to the loader,
+    which says where.
 
     Raises
     ------
@@ -346,15 +369,15 @@ def check_yaml_size(text, limit=MAX_YAML_NODES):
     yaml.composer.ComposerError
         For a recursive alias.
     """
-    sizes, stack, total = {}, [], 0  # sizes: anchor -> size of its node; stack: [anchor, size] open
+    sizes, stack, total = {}, [], 0  # sizes: anchor -> size of its node (aliases expanded)
     try:
         for event in yaml.parse(text, Loader=_EVENT_PARSER):
             if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
-                stack.append([event.anchor, 1])
+                stack.append(_Open(event.anchor, isinstance(event, yaml.MappingStartEvent)))
                 total += 1
                 continue
             if isinstance(event, yaml.AliasEvent):
-                if any(anchor == event.anchor for anchor, _ in stack):
+                if any(frame.anchor == event.anchor for frame in stack):
                     raise yaml.composer.ComposerError(
                         None, None, f"recursive alias *{event.anchor}", event.start_mark
                     )
@@ -364,13 +387,21 @@ def check_yaml_size(text, limit=MAX_YAML_NODES):
                 anchor, size = event.anchor, 1
                 total += 1
             elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
-                anchor, size = stack.pop()
+                frame = stack.pop()
+                anchor, size = frame.anchor, frame.size
             else:
                 continue
             if anchor is not None:
                 sizes[anchor] = size
             if stack:
-                stack[-1][1] += size
+                parent = stack[-1]
+                parent.size += size
+                if parent.mapping and parent.items % 2 == 0:
+                    parent.key = event.value if isinstance(event, yaml.ScalarEvent) else "?"
+                parent.items += 1
+                if not parent.mapping and parent.items > rows:
+                    path = "".join(frame.where() for frame in stack[:-1]).lstrip(".")
+                    raise YamlTooLarge(f"a list of more than {rows} rows, the limit", path)
             if total > limit:
                 raise YamlTooLarge(
                     f"the YAML document expands to more than {limit} nodes "
@@ -450,7 +481,7 @@ def _overlay(scenario, text, field):
     try:
         data = _load_yaml(text)
     except YamlTooLarge as error:
-        raise ScenarioError(field, str(error)) from None
+        raise ScenarioError(error.path or field, str(error)) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

@@ -214,3 +214,22 @@ def test_a_force_table_beyond_its_row_limit_is_refused(monkeypatch):
         with pytest.raises(ScenarioError, match="4 rows exceed the limit of 3") as info:
             load_scenario("paper-tracking", overrides=["force.profile=table", f"{path}={value}"])
         assert info.value.field == path
+
+
+def test_a_list_beyond_the_row_limit_is_refused_while_parsing_naming_its_path():
+    import time
+
+    from safeadmit_drake.scenario_domains import MAX_FORCE_TABLE_ROWS
+    from safeadmit_drake.scenarios import YamlTooLarge, check_yaml_size
+
+    with pytest.raises(YamlTooLarge, match="more than 3 rows") as info:
+        check_yaml_size("a: {b: [[1, 2, 3], [4, [5, 6, 7, 8]]]}\n", rows=3)
+    assert info.value.path == "a.b[1][1]"
+    check_yaml_size("a: {b: [[1, 2, 3], [4, [5, 6, 7]]]}\n", rows=3)
+    # A table one row too long: refused by the parse alone, before PyYAML builds 10⁵ values (~10 s).
+    text = f"force: {{profile: table, times: [{', '.join(['0'] * (MAX_FORCE_TABLE_ROWS + 1))}]}}\n"
+    started = time.perf_counter()
+    with pytest.raises(ScenarioError, match=f"a list of more than {MAX_FORCE_TABLE_ROWS} rows") as info:
+        load_scenario("paper-tracking", config_text=text)
+    assert time.perf_counter() - started < 5.0
+    assert info.value.field == "force.times"

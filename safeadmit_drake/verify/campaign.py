@@ -172,7 +172,7 @@ def load_campaign(source):
     try:
         raw = load_yaml_bounded(data)
     except YamlTooLarge as error:
-        raise ScenarioError("--campaign", str(error)) from None
+        raise ScenarioError(f"campaign.{error.path}" if error.path else "--campaign", str(error)) from None
     except yaml.YAMLError as error:
         raise ScenarioError("--campaign", f"malformed YAML: {getattr(error, 'problem', error)}") from None
     if not isinstance(raw, dict):
