@@ -98,7 +98,8 @@ def prepare(
     ------
     ScenarioError
         Naming ``--runs``, ``--falsify``, ``--seed``, ``--controllers``,
-        ``--campaign`` or the campaign's or scenario's field at fault, before any run.
+        ``--campaign`` or the campaign's or scenario's field at fault, before any run;
+        or the field of a ``--set`` that the campaign draws anew in every run.
     """
     if not (isinstance(runs, int) and 1 <= runs <= MAX_RUNS):
         raise ScenarioError("--runs", f"must be an integer in [1, {MAX_RUNS}], got {runs}")
