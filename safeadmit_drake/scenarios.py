@@ -13,10 +13,16 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.systems.analysis import SimulatorConfig
 
-from safeadmit_drake.arms.config import ArmConfig, UrdfArm
+from safeadmit_drake.arms.config import ArmConfig, SingleLinkArm, UrdfArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenario_domains import check_scenario, field_hints
+from safeadmit_drake.scenario_domains import (
+    MAX_FORCE_TABLE_ROWS,
+    MAX_YAML_BYTES,
+    MAX_YAML_NODES,
+    check_scenario,
+    field_hints,
+)
 
 
 @dataclasses.dataclass
@@ -141,6 +147,11 @@ class _ScenarioFields:
     max_steps: int = 1_000_000
 
 
+def reads_hardware(scenario):
+    """Whether a run of ``scenario`` reads its ``hardware`` section: only the single link's does."""
+    return isinstance(scenario.arm, SingleLinkArm)
+
+
 def _controller_sections():
     """``(name, Config, field)`` of each registered controller's section."""
     sections = []
@@ -188,19 +199,17 @@ def load_scenario(source, config_file=None, overrides=(), duration=None, config_
     ------
     ScenarioError
         Naming the unknown scenario, the unreadable file, the bad field or
-        the malformed YAML.
+        the malformed YAML; ``scenario`` (a scenario file: its path) or
+        ``--config`` for YAML that is not a mapping, is larger than
+        :data:`~safeadmit_drake.scenario_domains.MAX_YAML_BYTES` or expands
+        beyond :data:`~safeadmit_drake.scenario_domains.MAX_YAML_NODES`.
     """
-    name, text = _source_text(source)
-    scenario = _overlay(Scenario(), text, "scenario")
+    name, text, field = _source_text(source)
+    scenario = _overlay(Scenario(), text, field)
     if not _sets_name(text):
         scenario.name = name
     if config_file is not None:
-        try:
-            with open(config_file) as stream:
-                file_text = stream.read()
-        except OSError as error:
-            raise ScenarioError("--config", f"cannot read {config_file}: {error.strerror}") from None
-        scenario = _overlay(scenario, file_text, "--config")
+        scenario = _overlay(scenario, read_yaml_file(config_file, "--config"), "--config")
     if config_text is not None:
         scenario = _overlay(scenario, config_text, "--config")
     for item in overrides:
@@ -213,23 +222,63 @@ def load_scenario(source, config_file=None, overrides=(), duration=None, config_
     return scenario
 
 
+def applied_settings(source, config_file=None, overrides=(), duration=None):
+    """What a command applied to its scenario, as its reports record it.
+
+    Returns
+    -------
+    dict
+        ``scenario`` (the name, file or text given), ``config`` (the
+        ``--config`` path or None), ``overrides`` (every ``--set``, in order)
+        and ``duration`` (``--duration`` or None).
+    """
+    return {
+        "scenario": str(source),
+        "config": None if config_file is None else str(config_file),
+        "overrides": list(overrides),
+        "duration": duration,
+    }
+
+
 def _source_text(source):
-    """``(name, YAML text)`` of a scenario name, YAML file or YAML text."""
+    """``(name, YAML text, field)`` of a scenario name, YAML file or YAML text.
+
+    ``field`` names the source in errors: the file's path, else ``scenario``.
+    """
     text = str(source)
     if text in scenario_names():
-        return text, (NAMED_SCENARIO_FOLDER / f"{text}.yaml").read_text()
+        return text, (NAMED_SCENARIO_FOLDER / f"{text}.yaml").read_text(), "scenario"
     path = pathlib.Path(text)
     if "\n" not in text and (path.suffix in (".yaml", ".yml") or path.is_file()):
-        try:
-            return path.stem, path.read_text()
-        except OSError as error:
-            raise ScenarioError("scenario", f"cannot read {text}: {error.strerror}") from None
+        return path.stem, read_yaml_file(path, "scenario"), text
     if ":" in text and _is_mapping(text):
-        return "custom", text
+        return "custom", text, "scenario"
     raise ScenarioError(
         "scenario",
         f"unknown scenario {text!r}: not a name ({', '.join(scenario_names())}), a YAML file or YAML text",
     )
+
+
+def read_yaml_file(path, field):
+    """The text of a YAML file, read with a size cap and decoded as UTF-8.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``field`` when the file cannot be read, is larger than
+        :data:`~safeadmit_drake.scenario_domains.MAX_YAML_BYTES` or is not UTF-8.
+    """
+    try:
+        with open(path, "rb") as stream:
+            data = stream.read(MAX_YAML_BYTES + 1)
+    except OSError as error:
+        raise ScenarioError(field, f"cannot read {path}: {error.strerror}") from None
+    if len(data) > MAX_YAML_BYTES:
+        raise ScenarioError(field, f"{path} is larger than the limit of {MAX_YAML_BYTES} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ScenarioError(field, f"{path} is not UTF-8 text (byte {error.start})") from None
 
 
 def _is_mapping(text):
@@ -258,6 +307,8 @@ def apply_override(scenario, item):
     else:
         try:
             value = _load_yaml(text)
+        except YamlTooLarge as error:
+            raise ScenarioError(".".join(filter(None, (path, error.path))), str(error)) from None
         except yaml.YAMLError:
             raise ScenarioError(path, f"malformed value {text!r}") from None
         if typing.get_origin(hint) is list and not isinstance(value, list):
@@ -277,6 +328,97 @@ def apply_override(scenario, item):
     return _overlay(scenario, yaml.dump(nested, Dumper=_TaggingDumper), path)
 
 
+class YamlTooLarge(yaml.YAMLError):
+    """A YAML document beyond a limit of :func:`check_yaml_size`; ``path`` locates a list too long."""
+
+    def __init__(self, message, path=""):
+        super().__init__(message)
+        self.path = path
+
+
+_EVENT_PARSER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+"""The parser of :func:`check_yaml_size`: libyaml's where PyYAML has it (ten times faster)."""
+
+
+class _Open:
+    """A collection being parsed: its anchor, its size so far (aliases expanded), its items, its key."""
+
+    def __init__(self, anchor, mapping):
+        self.anchor, self.mapping, self.size, self.items, self.key = anchor, mapping, 1, 0, None
+
+    def where(self):
+        """The path segment of the item being parsed."""
+        return f".{self.key}" if self.mapping else f"[{self.items}]"
+
+
+def check_yaml_size(text, limit=MAX_YAML_NODES, rows=MAX_FORCE_TABLE_ROWS):
+    """Refuse YAML ``text`` beyond ``limit`` nodes once its aliases are expanded, or a list beyond ``rows``.
+
+    The count runs on the parser's events, before any node is composed or
+    value built: an alias counts as the whole node it repeats, so a file of
+    a few kilobytes that nested aliases expand into billions of values is
+    refused as soon as the running count passes ``limit``. No scenario field
+    holds more than ``rows`` items (a force table's), so a longer list is
+    refused too, naming its path. An alias of a collection still open (a
+    recursive document) is refused. Malformed text is left to the loader,
+    which says where.
+
+    Raises
+    ------
+    YamlTooLarge
+    yaml.composer.ComposerError
+        For a recursive alias.
+    """
+    sizes, stack, total = {}, [], 0  # sizes: anchor -> size of its node (aliases expanded)
+    try:
+        for event in yaml.parse(text, Loader=_EVENT_PARSER):
+            if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
+                stack.append(_Open(event.anchor, isinstance(event, yaml.MappingStartEvent)))
+                total += 1
+                continue
+            if isinstance(event, yaml.AliasEvent):
+                if any(frame.anchor == event.anchor for frame in stack):
+                    raise yaml.composer.ComposerError(
+                        None, None, f"recursive alias *{event.anchor}", event.start_mark
+                    )
+                anchor, size = None, sizes.get(event.anchor, 1)
+                total += size
+            elif isinstance(event, yaml.ScalarEvent):
+                anchor, size = event.anchor, 1
+                total += 1
+            elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
+                frame = stack.pop()
+                anchor, size = frame.anchor, frame.size
+            else:
+                continue
+            if anchor is not None:
+                sizes[anchor] = size
+            if stack:
+                parent = stack[-1]
+                parent.size += size
+                if parent.mapping and parent.items % 2 == 0:
+                    parent.key = event.value if isinstance(event, yaml.ScalarEvent) else "?"
+                parent.items += 1
+                if not parent.mapping and parent.items > rows:
+                    path = "".join(frame.where() for frame in stack[:-1]).lstrip(".")
+                    raise YamlTooLarge(f"a list of more than {rows} rows, the limit", path)
+            if total > limit:
+                raise YamlTooLarge(
+                    f"the YAML document expands to more than {limit} nodes "
+                    "(values, lists, mappings; an alias counts as what it repeats), the limit"
+                )
+    except (YamlTooLarge, yaml.composer.ComposerError):
+        raise
+    except yaml.YAMLError:
+        return
+
+
+def load_yaml_bounded(text):
+    """The data of YAML ``text`` (safe types only), refused beyond the limit of :func:`check_yaml_size`."""
+    check_yaml_size(text)
+    return yaml.safe_load(text)
+
+
 class _TagTolerantLoader(yaml.SafeLoader):
     """A YAML loader that reads a tagged mapping (``!UrdfArm {…}``) as a plain mapping."""
 
@@ -287,7 +429,11 @@ _TagTolerantLoader.add_multi_constructor(
 
 
 def _load_yaml(text):
-    """The data of YAML ``text``, with the tags that name a union's variant read through."""
+    """The data of YAML ``text``, with the tags that name a union's variant read through.
+
+    Refused beyond the node limit of :func:`check_yaml_size`.
+    """
+    check_yaml_size(text)
     return yaml.load(text, Loader=_TagTolerantLoader)
 
 
@@ -333,12 +479,19 @@ def field_type(scenario, path):
 
 def _overlay(scenario, text, field):
     try:
-        _load_yaml(text)
+        data = _load_yaml(text)
+    except YamlTooLarge as error:
+        raise ScenarioError(error.path or field, str(error)) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         problem = getattr(error, "problem", None) or "cannot parse"
+        if isinstance(error, yaml.reader.ReaderError):
+            where, problem = f" at character {error.position}", f"{error.reason} (#x{error.character:04x})"
         raise ScenarioError(field, f"malformed YAML{where}: {problem}") from None
+    if not isinstance(data, dict):
+        got = "an empty document" if data is None else f"a {type(data).__name__}"
+        raise ScenarioError(field, f"expected a mapping of scenario fields, got {got}")
     try:
         return yaml_load_typed(schema=Scenario, data=text, defaults=scenario, retain_map_defaults=True)
     except AssertionError:

@@ -22,6 +22,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario_domains import field_hints
+from safeadmit_drake.scenarios import YamlTooLarge, load_yaml_bounded, read_yaml_file
 
 CAMPAIGN_FOLDER = pathlib.Path(__file__).with_name("campaigns")
 """The named campaigns: one YAML file each."""
@@ -167,12 +168,11 @@ def load_campaign(source):
                 "--campaign",
                 f"unknown campaign {text!r}: not a name ({', '.join(campaign_names())}) or a YAML file",
             )
-        try:
-            data = path.read_text()
-        except OSError as error:
-            raise ScenarioError("--campaign", f"cannot read {text}: {error.strerror}") from None
+        data = read_yaml_file(path, "--campaign")
     try:
-        raw = yaml.safe_load(data)
+        raw = load_yaml_bounded(data)
+    except YamlTooLarge as error:
+        raise ScenarioError(f"campaign.{error.path}" if error.path else "--campaign", str(error)) from None
     except yaml.YAMLError as error:
         raise ScenarioError("--campaign", f"malformed YAML: {getattr(error, 'problem', error)}") from None
     if not isinstance(raw, dict):
@@ -184,6 +184,20 @@ def load_campaign(source):
         raise ScenarioError("campaign", str(error).strip().splitlines()[0]) from None
     check_ranges(campaign)
     return campaign
+
+
+def assumption_fields(campaign=None):
+    """The fields whose values the campaigns' assumptions rest on: those a campaign's ``overrides`` set.
+
+    Each named campaign breaks one assumption of the paper, some by a
+    controller setting (``proposed.switching_law=off``,
+    ``proposed.gain_init=zero``); a run whose setting of such a field
+    differs from its campaign's tests other assumptions than the
+    campaign's. The fields are those the named campaigns' overrides set,
+    and ``campaign``'s own.
+    """
+    specs = [load_campaign(name) for name in campaign_names()] + ([campaign] if campaign else [])
+    return sorted({item.partition("=")[0].strip() for spec in specs for item in spec.overrides})
 
 
 def _check_known_fields(raw, cls, prefix):

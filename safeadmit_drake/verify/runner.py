@@ -22,6 +22,7 @@ import concurrent.futures
 import dataclasses
 import functools
 import hashlib
+import itertools
 import json
 import math
 import pathlib
@@ -29,7 +30,7 @@ import pathlib
 import numpy as np
 
 from safeadmit_drake.results_folder import atomic_write_text
-from safeadmit_drake.scenarios import dump_scenario
+from safeadmit_drake.scenarios import applied_settings, dump_scenario
 from safeadmit_drake.sweep import METRIC_COLUMNS, SweepPoint, run_point
 from safeadmit_drake.sweep_table import SweepFolder, dump_manifest
 from safeadmit_drake.verify.sampling import monte_carlo_theta
@@ -149,6 +150,10 @@ class CampaignSetup:
     ``scenario`` is the SCENARIO argument (a name or a file), ``base`` the
     loaded base scenario (campaign overrides and ``--set`` applied),
     ``space`` its :class:`~safeadmit_drake.verify.sampling.SampleSpace`.
+    ``config_file`` is the ``--config`` path (its text is ``config_text``)
+    and ``changed_assumptions`` the ``path=value`` of each field its
+    campaign's assumptions rest on that ``--config`` or ``--set`` changed.
+    Neither is in the manifest: a campaign is its texts and settings.
     """
 
     scenario: str
@@ -159,6 +164,18 @@ class CampaignSetup:
     seed: int
     config_text: str = None
     overrides: tuple = ()
+    config_file: str = None
+    changed_assumptions: tuple = ()
+
+    def settings(self):
+        """What the campaign applied, as its ``summary.json`` records it."""
+        return {
+            **applied_settings(self.scenario, self.config_file, self.overrides),
+            "campaign": self.campaign_name,
+            "campaign_overrides": list(self.campaign.overrides),
+            "seed": self.seed,
+            "changed_assumptions": list(self.changed_assumptions),
+        }
 
     def manifest(self):
         return {
@@ -196,13 +213,10 @@ class CampaignSetup:
         )
 
     def monte_carlo(self, controller, runs):
-        """The first ``runs`` Monte Carlo runs of ``controller``."""
-        return [
-            self.run(
-                controller, monte_carlo_theta(self.seed, k, self.space.size), "monte-carlo", f"mc-{k:06d}"
-            )
-            for k in range(runs)
-        ]
+        """The first ``runs`` Monte Carlo runs of ``controller``, made one by one as they are iterated."""
+        for k in range(runs):
+            theta = monte_carlo_theta(self.seed, k, self.space.size)
+            yield self.run(controller, theta, "monte-carlo", f"mc-{k:06d}")
 
 
 def open_campaign(setup, out_dir):
@@ -230,8 +244,9 @@ class Runner:
     workers : int
         How many runs go to one executor before it is replaced.
     progress : callable, optional
-        ``(done, total, violations, label)`` after each new run: ``total``
-        runs of a call to :meth:`rows` are not yet in the folder.
+        ``(done, total, violations, label)`` after each run of a call to
+        :meth:`rows`, new or found in the folder: ``done`` of its ``total``
+        runs are accounted for, ``violations`` of them crossed the box.
     """
 
     def __init__(self, folder, executor_factory, workers=1, progress=None):
@@ -242,33 +257,60 @@ class Runner:
         self.computed = 0
         (folder.path / "samples").mkdir(exist_ok=True)
 
-    def rows(self, runs, label=""):
-        """The rows of ``runs`` (in order), running those the folder does not hold."""
-        for run in runs:
-            self._write_sample(run)
-        pending = list({run.key: run for run in runs if not self.finished(run.key)}.values())
-        done, violations = 0, 0
-        for start in range(0, len(pending), self.chunk):
-            chunk = pending[start : start + self.chunk]
+    def rows(self, runs, label="", total=None):
+        """The rows of ``runs`` (in order), running those the folder does not hold.
+
+        ``runs`` is any iterable (:meth:`CampaignSetup.monte_carlo` makes
+        each run as it is asked for), taken in chunks of one executor's runs:
+        each run is submitted as soon as it is made and its sample file
+        written, each row written as soon as its run is back, and a chunk's
+        runs finish before the next chunk is made, so the first run starts
+        once it is made, however many follow. ``total`` is the runs' count
+        for the progress (default ``len(runs)``).
+        """
+        total = len(runs) if total is None else total
+        keys, count = [], {"done": 0, "violations": 0}
+
+        def account(row):
+            count["done"] += 1
+            count["violations"] += cell_number(row.get("max_constraint_value"), -math.inf) > 0
+            if self.progress:
+                self.progress(count["done"], total, count["violations"], label)
+
+        def record(future, run):
+            try:
+                row = {**future.result(), **run.identity_row()}
+            except Exception as error:  # e.g. a worker process died
+                row = {**run.identity_row(), "error": f"{type(error).__name__}: {error}"}
+            self.folder.append(row)
+            self.computed += 1
+            account(row)
+
+        iterator = iter(runs)
+        for first in iterator:
+            chunk = itertools.chain([first], itertools.islice(iterator, self.chunk - 1))
             with self.executor_factory() as executor:
-                futures = {executor.submit(run_point, run): run for run in chunk}
+                futures, submitted, repeats = {}, set(), 0
                 try:
-                    for future in concurrent.futures.as_completed(futures):
-                        run = futures[future]
-                        try:
-                            row = {**future.result(), **run.identity_row()}
-                        except Exception as error:  # e.g. a worker process died
-                            row = {**run.identity_row(), "error": f"{type(error).__name__}: {error}"}
-                        self.folder.append(row)
-                        self.computed += 1
-                        done += 1
-                        violations += cell_number(row.get("max_constraint_value"), -math.inf) > 0
-                        if self.progress:
-                            self.progress(done, len(pending), violations, label)
+                    for run in chunk:
+                        self._write_sample(run)
+                        keys.append(run.key)
+                        if self.finished(run.key):
+                            account(self.folder.rows[run.key])
+                        elif run.key in submitted:  # the same sample twice: one run
+                            repeats += 1
+                        else:
+                            futures[executor.submit(run_point, run)] = run
+                            submitted.add(run.key)
+                        for future in [future for future in futures if future.done()]:
+                            record(future, futures.pop(future))
+                    for future in concurrent.futures.as_completed(list(futures)):
+                        record(future, futures.pop(future))
                 finally:
                     for future in futures:
                         future.cancel()
-        return [self.folder.rows[run.key] for run in runs]
+            count["done"] += repeats
+        return [self.folder.rows[key] for key in keys]
 
     def finished(self, key):
         """Whether the folder holds ``key``'s outcome: its figures, or the failure of its simulation.

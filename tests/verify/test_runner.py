@@ -1,6 +1,7 @@
 """Campaign runs: their identity, their confirmation runs, and the manifest that guards a folder."""
 
 import numpy as np
+import pytest
 import yaml
 
 from safeadmit_drake.scenarios import load_scenario
@@ -21,7 +22,7 @@ def test_a_run_is_keyed_by_its_complete_scenario_and_controller():
 
 
 def test_monte_carlo_sample_k_is_the_same_interaction_for_every_controller():
-    proposed, ablf = SETUP.monte_carlo("proposed", 2), SETUP.monte_carlo("ablf", 2)
+    proposed, ablf = list(SETUP.monte_carlo("proposed", 2)), list(SETUP.monte_carlo("ablf", 2))
     assert [run.theta for run in proposed] == [run.theta for run in ablf]
     assert [run.sample for run in proposed] == ["mc-000000", "mc-000001"]
 
@@ -75,3 +76,80 @@ def test_the_smallest_crossings_are_confirmed_first_up_to_the_limit():
     rows.append(crossing("mc-z", 5e-6))  # inside its tolerance
     chosen = crossings_to_confirm(rows, limit=3)
     assert [row["sample"] for row in chosen] == ["mc-7", "mc-6", "mc-5"]
+
+
+def test_a_campaigns_runs_are_submitted_as_they_are_made_chunk_by_chunk(tmp_path):
+    import concurrent.futures
+    import contextlib
+
+    from safeadmit_drake.verify.runner import Runner, open_campaign
+
+    class Recorder(concurrent.futures.Executor):
+        def submit(self, fn, run):
+            submitted.append(run.sample)
+            future = concurrent.futures.Future()
+            future.set_result({"error": "", "max_constraint_value": -0.1})
+            return future
+
+    submitted, progress = [], []
+
+    def runs():
+        for k, run in enumerate(SETUP.monte_carlo("proposed", 5)):
+            assert len(submitted) == k  # each run went to the executor as soon as it was made
+            assert len(folder.rows) >= k // 2 * 2  # and the runs of the chunks before it have their rows
+            yield run
+
+    with open_campaign(SETUP, tmp_path) as folder:
+        executor = lambda: contextlib.nullcontext(Recorder())  # noqa: E731
+        runner = Runner(folder, executor, progress=lambda *report: progress.append(report))
+        runner.chunk = 2
+        rows = runner.rows(runs(), "monte carlo", total=5)
+        assert submitted == [f"mc-00000{k}" for k in range(5)] and len(rows) == 5
+        assert [(done, total) for done, total, _, _ in progress] == [(k, 5) for k in range(1, 6)]
+        # Again: every run is found in the folder, none submitted, each still counted by the progress.
+        submitted.clear(), progress.clear()
+        assert runner.rows(SETUP.monte_carlo("proposed", 5), "again", total=5) == rows
+        assert submitted == [] and [done for done, *_ in progress] == [1, 2, 3, 4, 5]
+
+
+def test_overrides_of_the_fields_the_assumptions_rest_on_are_named(tmp_path):
+    from safeadmit_drake.verify import campaign_title
+    from safeadmit_drake.verify.campaign import assumption_fields
+
+    assert {"proposed.gain_init", "proposed.switching_law"} <= set(assumption_fields())
+    assert SETUP.changed_assumptions == ()
+    assert campaign_title(SETUP) == "Campaign within-assumptions on paper-tracking"
+    zero, _ = prepare("paper-tracking", runs=1, overrides=["proposed.gain_init=zero"])
+    assert zero.changed_assumptions == ("proposed.gain_init=zero",)
+    assert campaign_title(zero).endswith(
+        ", with overrides that change its assumptions: proposed.gain_init=zero"
+    )
+    # The campaign that sets the gain to zero itself: the same --set changes nothing; the other value does.
+    own, _ = prepare("paper-tracking", "gain-init-zero", runs=1, overrides=["proposed.gain_init=zero"])
+    assert own.changed_assumptions == ()
+    back, _ = prepare("paper-tracking", "gain-init-zero", runs=1, overrides=["proposed.gain_init=nominal"])
+    assert back.changed_assumptions == ("proposed.gain_init=nominal",)
+    config = tmp_path / "off.yaml"
+    config.write_text("proposed: {switching_law: 'off'}\n")
+    off, _ = prepare("paper-tracking", runs=1, config_file=config)
+    assert off.changed_assumptions == ("proposed.switching_law=off",)
+
+
+@pytest.mark.parametrize(
+    "override",
+    ["duration=5", "force.profile=paper-literal", "desired_position=[0, 0]", "disturbance.seed=3"],
+)
+def test_a_set_of_a_field_the_campaign_draws_is_refused(override):
+    from safeadmit_drake.errors import ScenarioError
+
+    with pytest.raises(ScenarioError, match="the campaign sets it anew in every run") as info:
+        prepare("paper-tracking", runs=1, overrides=[override])
+    assert info.value.field == override.partition("=")[0]
+
+
+def test_a_set_that_the_samples_keep_is_accepted():
+    setup, _ = prepare(
+        "paper-tracking", runs=1, overrides=["disturbance.sample_rate=500", "bound.offset=[0.26, 0.36]"]
+    )
+    sample = load_scenario("paper-tracking", config_text=next(setup.monte_carlo("proposed", 1)).config_text)
+    assert sample.disturbance.sample_rate == 500.0
