@@ -39,7 +39,7 @@ def _parser():
     run.add_argument(
         "--overwrite",
         action="store_true",
-        help="write into a folder that holds files no run wrote, removing its files",
+        help="write into a folder that holds files no run wrote, beside them (they are kept)",
     )
     run.add_argument(
         "--workers",
@@ -137,7 +137,7 @@ def _run(args):
     """
     from safeadmit_drake.diagrams import validate_scenario
     from safeadmit_drake.reporting import RunWriter, format_table
-    from safeadmit_drake.results_folder import FolderLock
+    from safeadmit_drake.results_folder import default_folder
 
     _check_executor_options(args)
     workers = args.workers or 1
@@ -146,9 +146,13 @@ def _run(args):
                             "--meshcat or --record")
     scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
     validate_scenario(scenario)  # every controller, before any run; each run builds its diagram once
-    out = pathlib.Path(args.out or f"results/{scenario.name}")
-    with FolderLock(out):
-        writer = RunWriter(out, scenario, overwrite=args.overwrite)
+    out = pathlib.Path(args.out) if args.out else default_folder(scenario.name)
+    if args.record:
+        from safeadmit_drake.visualization import check_recording_path
+
+        for controller in scenario.controllers:  # before any run
+            check_recording_path(_recording_path(args.record, controller, len(scenario.controllers)))
+    with RunWriter(out, scenario, overwrite=args.overwrite) as writer:
         if workers > 1:
             from safeadmit_drake import sweep_workers
             from safeadmit_drake.parallel_run import run_in_workers
@@ -209,14 +213,17 @@ def _start_meshcat(scenario, args):
     return meshcat
 
 
+def _recording_path(record, controller, count):
+    """``--record FILE.html``; with several controllers, ``FILE_<controller>.html`` each."""
+    path = pathlib.Path(record)
+    return path.with_name(f"{path.stem}_{controller}{path.suffix}") if count > 1 else path
+
+
 def _save_recording(meshcat, record, controller, count):
-    """Write ``--record FILE.html``; with several controllers, ``FILE_<controller>.html`` each."""
+    """Write the recording of ``controller`` (:func:`_recording_path`)."""
     from safeadmit_drake.visualization import save_static_html
 
-    path = pathlib.Path(record)
-    if count > 1:
-        path = path.with_name(f"{path.stem}_{controller}{path.suffix}")
-    print(f"wrote {save_static_html(meshcat, path)}")
+    print(f"wrote {save_static_html(meshcat, _recording_path(record, controller, count))}")
 
 
 def _sweep(args):

@@ -6,8 +6,11 @@ written under a temporary name and renamed (:mod:`safeadmit_drake.results_folder
 and ``manifest.json`` lists the files the run wrote (each from just before
 it is renamed into place, so a stopped run leaves none unlisted). A new run into the
 same folder first removes the files of the earlier run's manifest, so no
-stale output stays beside the new summary; a folder that holds files no
-run wrote is refused unless ``overwrite``, which removes its top-level files.
+stale output stays beside the new summary. Only a manifest this tool wrote
+is followed (its ``format`` and ``version``, and only names a run writes);
+any other is refused. A folder that holds files no run wrote is refused
+unless ``overwrite``, which writes beside them and never removes or
+replaces them: a name of this run held by such a file is refused even then.
 
 ``summary.json`` is strict JSON: a number that is not finite is written as
 ``null`` and its path and value are listed in the run's ``null_reasons``.
@@ -27,7 +30,6 @@ import copy
 import csv
 import dataclasses
 import io
-import itertools
 import json
 import math
 import os
@@ -35,20 +37,31 @@ import pathlib
 
 import numpy as np
 
+from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.metrics import SCALAR_METRICS, summarize
-from safeadmit_drake.results_folder import LOCK_NAME, atomic_path, atomic_write_text
+from safeadmit_drake.results_folder import (
+    LOCK_NAME,
+    FolderLock,
+    atomic_path,
+    atomic_write_text,
+    check_own,
+    is_temporary,
+    remove_temporary,
+    replace_own,
+    temporary_path,
+)
 from safeadmit_drake.scenarios import dump_scenario
 
 TABLE_COLUMNS = SCALAR_METRICS
 MANIFEST_NAME = "manifest.json"
+MANIFEST_FORMAT = "safeadmit-run"
+MANIFEST_VERSION = 1
+"""``format`` and ``version`` of ``manifest.json``: a manifest without them is not this tool's."""
 COMPARISON_FIGURES = ("comparison_trajectories.png", "comparison_control.png")
 """The figures of several finished runs together, written by :meth:`RunWriter.finish`."""
 RUN_FIGURES = ("tracking", "admittance", "forces")
 """A completed run's figures, ``CONTROLLER_FIGURE.png``, in the order the manifest lists them."""
-
-_RENDER_SERIALS = itertools.count()
-"""Numbers the temporary files of this process's renderings (:func:`_temporary_path`)."""
 
 
 def strict_json(value, path="", reasons=None):
@@ -104,10 +117,10 @@ class RenderedRun:
 def stage_run(out_dir, scenario, result):
     """Summarize ``result`` and write its series into ``out_dir`` under a temporary name.
 
-    The temporary names are hidden, with this process's id, like those of
-    :func:`~safeadmit_drake.results_folder.atomic_path`, so a writer stopped
-    before :meth:`RunWriter.add_rendered` leaves only files that the next
-    run into the folder removes.
+    The temporary names are those of
+    :func:`~safeadmit_drake.results_folder.temporary_path`, so a writer
+    stopped before :meth:`RunWriter.add_rendered` leaves only files that the
+    next run into the folder removes.
 
     Returns
     -------
@@ -122,7 +135,7 @@ def stage_run(out_dir, scenario, result):
     if reasons:
         entry["null_reasons"] = reasons
     final = f"{name}.npz"
-    tmp = _temporary_path(out / final, next(_RENDER_SERIALS))
+    tmp = temporary_path(out / final)
     try:
         result.save_npz(tmp)
     except BaseException:
@@ -144,7 +157,7 @@ def render_run_figure(out_dir, scenario, result, figure):
 
     scenario = _unwrapped(scenario)
     final = f"{result.controller}_{figure}.png"
-    tmp = _temporary_path(pathlib.Path(out_dir) / final, next(_RENDER_SERIALS))
+    tmp = temporary_path(pathlib.Path(out_dir) / final)
     draw = {
         "tracking": lambda: plotting.plot_tracking(result, scenario, tmp),
         "admittance": lambda: plotting.plot_admittance_profile(result, scenario, tmp),
@@ -206,7 +219,7 @@ def render_comparison_figure(out_dir, scenario, results, name):
     from safeadmit_drake import plotting  # matplotlib only where figures are drawn
 
     scenario = _unwrapped(scenario)
-    tmp = _temporary_path(pathlib.Path(out_dir) / name, next(_RENDER_SERIALS))
+    tmp = temporary_path(pathlib.Path(out_dir) / name)
     try:
         if name == COMPARISON_FIGURES[0]:
             plotting.plot_comparison_trajectories(results, scenario, tmp)
@@ -265,48 +278,61 @@ class _PicklableScenarioError(ScenarioError):
         return ScenarioError, (self.field, self.message)
 
 
-def _temporary_path(path, serial):
-    """A temporary name beside ``path``, of this process and its ``serial``-th :func:`render_run`.
-
-    Hidden and with ``.tmp`` in it, as those of
-    :func:`~safeadmit_drake.results_folder.atomic_path`, so the next run into
-    the folder removes it; unique, so two runs of one controller in one
-    process never share it.
-    """
-    return path.with_name(f".{path.stem}.{os.getpid()}-{serial}.tmp{path.suffix}")
-
-
 def _series_only(result):
     """``result`` without what the figures do not draw, so it is small to send."""
     return dataclasses.replace(result, step_time=None, step_signals={}, figures={})
 
 
 class RunWriter:
-    """Collects the runs of one scenario into ``out_dir``.
+    """Collects the runs of one scenario into ``out_dir``, holding its lock (a context manager).
+
+    Creating it locks the folder (:class:`~safeadmit_drake.results_folder.FolderLock`),
+    checks it and removes the earlier run's files; leaving the ``with``
+    block, or :meth:`close`, releases the lock.
 
     Parameters
     ----------
     out_dir : path-like
     scenario : Scenario
     overwrite : bool
-        Accept a folder that holds files no run wrote, and remove them.
+        Accept a folder that holds files no run wrote, and leave them there.
 
     Raises
     ------
     ScenarioError
-        Naming ``--out`` when the folder holds files no run wrote and
-        ``overwrite`` is false; nothing is removed then.
+        Naming ``--out``, with the folder left as it was found: when it is
+        locked, holds a manifest this tool did not write, holds files no run
+        wrote and ``overwrite`` is false, or holds such a file, or a link,
+        where this run writes.
     """
 
     def __init__(self, out_dir, scenario, overwrite=False):
         self.out = pathlib.Path(out_dir)
-        self.out.mkdir(parents=True, exist_ok=True)
-        _clear_earlier_outputs(self.out, overwrite)
+        earlier = []
+        self._lock = FolderLock(
+            self.out, check=lambda: earlier.extend(_earlier_outputs(self.out, scenario, overwrite))
+        )
+        self._lock.__enter__()
+        for name in earlier:
+            (self.out / name).unlink()
         self.scenario = scenario
         self.summary = {"scenario": scenario.name, "runs": {}}
         self._runs = {}  # position -> RenderedRun
         self._writer_files = []
         self._write("scenario.yaml", lambda tmp: tmp.write_text(dump_scenario(scenario)))
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+        return False
+
+    def close(self):
+        """Release the folder's lock."""
+        if self._lock is not None:
+            self._lock.__exit__(None, None, None)
+            self._lock = None
 
     @property
     def results(self):
@@ -334,7 +360,7 @@ class RunWriter:
         # leaves a listed name that does not exist yet, never a file that no manifest lists.
         self._record()
         for final, tmp in rendered.staged:
-            os.replace(self.out / tmp, self.out / final)
+            replace_own(self.out / tmp, self.out / final)
         self.summary["runs"] = {run.controller: run.entry for run in self._ordered_runs()}
         self._write("summary.json", lambda tmp: tmp.write_text(_dumps(self.summary)))
         return rendered.entry
@@ -360,13 +386,11 @@ class RunWriter:
         else:
             staged = []
         for name, tmp in staged:
-            os.replace(self.out / tmp, self.out / name)
+            replace_own(self.out / tmp, self.out / name)
 
     def remove_temporary(self):
         """Remove the temporary files in the folder, such as those of runs that never arrived."""
-        for entry in self.out.iterdir():
-            if _is_temporary(entry.name) and entry.is_file():
-                entry.unlink(missing_ok=True)
+        remove_temporary(self.out)
 
     def _write(self, name, write):
         """List ``name`` in the manifest, then write it through a temporary file.
@@ -382,7 +406,12 @@ class RunWriter:
     def _record(self, *names):
         """Rewrite the manifest, after listing ``names`` among the files the writer makes itself."""
         self._writer_files.extend(name for name in names if name not in self._writer_files)
-        manifest = {"scenario": self.scenario.name, "files": self.files}
+        manifest = {
+            "format": MANIFEST_FORMAT,
+            "version": MANIFEST_VERSION,
+            "scenario": self.scenario.name,
+            "files": self.files,
+        }
         atomic_write_text(self.out / MANIFEST_NAME, json.dumps(manifest, indent=2))
 
     @property
@@ -402,36 +431,83 @@ class RunWriter:
         return list(dict.fromkeys(ordered))
 
 
-def _clear_earlier_outputs(out, overwrite):
-    """Remove the files of the earlier run's manifest; refuse or remove any other file."""
-    earlier = []
-    manifest = out / MANIFEST_NAME
-    if manifest.exists():
-        try:
-            earlier = list(json.loads(manifest.read_text())["files"]) + [MANIFEST_NAME]
-        except (ValueError, KeyError, TypeError):
-            earlier = []
-    others = sorted(
-        entry.name
-        for entry in out.iterdir()
-        if entry.name not in earlier and entry.name != LOCK_NAME and not _is_temporary(entry.name)
-    )
+def run_file_names(controllers):
+    """Every file name a run of ``controllers`` may write besides ``manifest.json``."""
+    names = ["scenario.yaml", "summary.json", "comparison.csv", "comparison.md", *COMPARISON_FIGURES]
+    for controller in controllers:
+        names += [f"{controller}.npz", *(f"{controller}_{figure}.png" for figure in RUN_FIGURES)]
+    return names
+
+
+def _earlier_outputs(out, scenario, overwrite):
+    """The files to remove before a run of ``scenario`` into ``out``: the earlier run's and temporary ones.
+
+    Reads only; refuses the folder (see :class:`RunWriter`) with a
+    :class:`ScenarioError` naming ``--out`` and the path.
+    """
+    listed = _read_manifest(out / MANIFEST_NAME)
+    earlier = [name for name in listed if check_own(out / name)]
+    if os.path.lexists(out / MANIFEST_NAME):
+        earlier.append(MANIFEST_NAME)
+    own = {*listed, MANIFEST_NAME, LOCK_NAME}
+    temporary, others = [], []
+    for entry in sorted(os.scandir(out), key=lambda entry: entry.name):
+        if entry.name in own:
+            continue
+        if is_temporary(entry.name) and entry.is_file(follow_symlinks=False):
+            temporary.append(entry.name)
+        else:
+            others.append(entry.name)
     if others and not overwrite:
         shown = ", ".join(others[:5]) + (", …" if len(others) > 5 else "")
         raise ScenarioError(
             "--out",
             f"{out} holds files no run wrote ({shown}); choose an empty folder, or pass --overwrite "
-            "to remove its files",
+            "to write beside them (they are kept)",
         )
-    temporary = [entry.name for entry in out.iterdir() if _is_temporary(entry.name)]
-    for name in earlier + temporary + (others if overwrite else []):
-        path = out / name
-        if path.is_file() or path.is_symlink():
-            path.unlink()
+    for name in run_file_names(scenario.controllers):
+        if name in others:
+            raise ScenarioError(
+                "--out",
+                f"{out / name} is not a file that safeadmit wrote, and this run writes that name; "
+                "it is left as it is: move it away or choose another folder",
+            )
+    return earlier + temporary
 
 
-def _is_temporary(name):
-    return name.startswith(".") and ".tmp" in name
+def _read_manifest(path):
+    """The file names listed by the run manifest ``path`` ([] if there is none).
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``--out`` when ``path`` is not a manifest this tool wrote:
+        a link, not JSON, without its ``format`` and ``version``, or listing
+        a name that a run does not write (a path, ``..``, a foreign name).
+    """
+    if not check_own(path):
+        return []
+    try:
+        manifest = json.loads(path.read_bytes())
+    except ValueError:  # also a UnicodeDecodeError
+        manifest = None
+    if not isinstance(manifest, dict):
+        problem = "it is not a JSON object"
+    elif (manifest.get("format"), manifest.get("version")) != (MANIFEST_FORMAT, MANIFEST_VERSION):
+        problem = f"it has no format {MANIFEST_FORMAT!r}, version {MANIFEST_VERSION}"
+    elif not isinstance(manifest.get("files"), list):
+        problem = "it has no list of files"
+    else:
+        possible = set(run_file_names(CONTROLLER_NAMES))
+        foreign = [name for name in manifest["files"] if name not in possible]
+        if not foreign:
+            return list(dict.fromkeys(manifest["files"]))
+        problem = f"it lists {foreign[0]!r}, which no run writes"
+    raise ScenarioError(
+        "--out",
+        f"{path} is not a manifest that safeadmit wrote ({problem}); the folder is left as it is: "
+        "remove what it holds yourself or choose another folder",
+    )
 
 
 def _dumps(summary):

@@ -4,7 +4,9 @@
 sweep was started with (:data:`MANIFEST_FIELDS`), written atomically before
 any row. Opening a folder whose manifest differs from the sweep's is
 refused, naming what differs, and so is opening a non-empty folder that has
-no manifest, so rows of different sweeps never share a table.
+no manifest, so rows of different sweeps never share a table, and a folder
+that holds a symbolic link anywhere (the tool writes none). A refused
+folder is left as it was found.
 :class:`SweepFolder` holds a :class:`~safeadmit_drake.results_folder.FolderLock`
 while it is open, which refuses a second writer.
 
@@ -26,12 +28,18 @@ import io
 import json
 import os
 import pathlib
-import re
 
 import yaml
 
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.results_folder import LOCK_NAME, FolderLock, atomic_path, atomic_write_text
+from safeadmit_drake.results_folder import (
+    LOCK_NAME,
+    FolderLock,
+    atomic_path,
+    atomic_write_text,
+    check_own,
+    remove_temporary,
+)
 
 CSV_NAME = "results.csv"
 PARQUET_NAME = "results.parquet"
@@ -60,12 +68,11 @@ value texts, and ``base_scenario`` the YAML dump of the scenario with the
 config, overrides and duration applied.
 """
 
+_APPEND_FLAGS = os.O_WRONLY | os.O_APPEND | os.O_CLOEXEC | os.O_NOFOLLOW
+"""How ``results.csv`` is opened to append: never through a link."""
+
 INCOMPLETE_ROW = "incomplete row in results.csv"
 """The ``error`` of a row read without an ``error`` cell."""
-
-_LEFTOVER = re.compile(r"\.(results|sweep|campaign)\.\d+\.tmp\.(csv|parquet|yaml)")
-"""Names of the temporary files of an atomic write cut short by a kill."""
-
 
 class _BlockStyleDumper(yaml.SafeDumper):
     """A YAML dumper that writes multi-line strings (the base scenario, the config) as ``|`` blocks."""
@@ -116,7 +123,8 @@ class SweepFolder:
     ScenarioError
         On entry, naming ``--out``: another process holds the lock; the
         manifest differs (the message says in which fields); the folder is
-        not empty but has no manifest; or it cannot be created.
+        not empty but has no manifest; it, or anything in it, is a symbolic
+        link; or it cannot be created. The folder is then left as it was.
     """
 
     def __init__(self, path, manifest, columns, manifest_name=MANIFEST_NAME, differences=None):
@@ -136,13 +144,8 @@ class SweepFolder:
         return self.path / CSV_NAME
 
     def __enter__(self):
-        if self.path.exists() and not self.path.is_dir():
-            raise ScenarioError("--out", f"{self.path} is a file, not a folder")
-        lock = FolderLock(self.path)
-        try:
-            lock.__enter__()
-        except OSError as error:
-            raise ScenarioError("--out", f"cannot write into {self.path}: {error.strerror}") from None
+        lock = FolderLock(self.path, check=self._check)
+        lock.__enter__()
         try:
             self._adopt()
             self._results = ResultsFile(self.csv_path, self.columns)
@@ -158,15 +161,21 @@ class SweepFolder:
         self.close()
         return False
 
-    def _adopt(self):
-        """Check the manifest on disk against this sweep's, or write it into an empty folder."""
-        for leftover in self.path.iterdir():
-            if _LEFTOVER.fullmatch(leftover.name):
-                leftover.unlink()  # only this sweep writes here while it holds the lock
+    def _check(self):
+        """Refuse the folder unless it is empty or this sweep's; reads only."""
+        for folder, names, files in os.walk(self.path):
+            for name in [*names, *files]:
+                if os.path.islink(os.path.join(folder, name)):
+                    raise ScenarioError(
+                        "--out",
+                        f"{os.path.join(folder, name)} is a symbolic link; safeadmit writes nothing "
+                        "through one, and a folder of its own holds none",
+                    )
+        check_own(self.path / CSV_NAME)
         manifest_path = self.path / self.manifest_name
-        if manifest_path.exists():
+        if check_own(manifest_path):
             try:
-                recorded = yaml.safe_load(manifest_path.read_text())
+                recorded = yaml.safe_load(manifest_path.read_bytes())
             except yaml.YAMLError as error:
                 raise ScenarioError("--out", f"{manifest_path} is not a sweep manifest: {error}") from None
             wanted = yaml.safe_load(dump_manifest(self.manifest))  # as it would read back
@@ -188,7 +197,13 @@ class SweepFolder:
                 f"{self.manifest_name.split('.')[0]} folder "
                 f"(it holds {shown}); choose a new or empty folder",
             )
-        atomic_write_text(manifest_path, dump_manifest(self.manifest))
+
+    def _adopt(self):
+        """Remove the temporary files of a writer cut short, and write the manifest into a new folder."""
+        remove_temporary(self.path)  # only this sweep writes here while it holds the lock
+        manifest_path = self.path / self.manifest_name
+        if not manifest_path.exists():
+            atomic_write_text(manifest_path, dump_manifest(self.manifest))
 
     def done(self, key):
         """Whether ``key`` has a row without an error."""
@@ -302,7 +317,7 @@ class ResultsFile:
         self._fd = None
         if self.columns != header:
             self._rewrite()
-        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CLOEXEC)
+        self._fd = os.open(self.path, _APPEND_FLAGS)
         self._appended = False
 
     def append(self, row):
@@ -342,7 +357,7 @@ class ResultsFile:
         self.columns = columns
         if self._fd is not None:  # the old descriptor still points at the replaced file
             os.close(self._fd)
-            self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CLOEXEC)
+            self._fd = os.open(self.path, _APPEND_FLAGS)
         self._appended = False
 
 

@@ -39,6 +39,7 @@ A run with a view records itself and publishes the animation to Meshcat;
 
 import dataclasses
 import itertools
+import os
 import pathlib
 
 import numpy as np
@@ -62,6 +63,7 @@ from safeadmit_drake.arms.config import TASK_AXES
 from safeadmit_drake.arms.urdf_arm import TASK_FRAME
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.results_folder import atomic_write_text, check_own
 
 PUBLISH_PERIOD = 0.04
 """Seconds between drawn frames (25 frames per second of simulated time)."""
@@ -298,8 +300,37 @@ class MeshcatView:
         self.visualizer.PublishRecording()
 
 
+RECORDING_MARK = "<!-- recorded by safeadmit -->\n"
+"""The last line of a recording :func:`save_static_html` wrote: only such a file is replaced."""
+
+
+def check_recording_path(path):
+    """Refuse ``path`` for ``--record`` unless it is new or a recording this tool wrote.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``--record``: a link, not a regular file, a file without
+        :data:`RECORDING_MARK` at its end, or a folder below a file.
+    """
+    path = pathlib.Path(path)
+    parent = next((folder for folder in path.parents if os.path.lexists(folder)), None)
+    if parent is not None and not parent.is_dir():
+        raise ScenarioError("--record", f"cannot write {path}: {parent} is not a folder")
+    if check_own(path, "--record"):
+        with open(path, "rb") as stream:
+            stream.seek(max(0, os.fstat(stream.fileno()).st_size - len(RECORDING_MARK)))
+            if stream.read() != RECORDING_MARK.encode():
+                raise ScenarioError(
+                    "--record", f"{path} exists and is not a recording safeadmit wrote; it is left as it is"
+                )
+
+
 def save_static_html(meshcat, path):
     """Save Meshcat's scene and published animation as one self-contained HTML file.
+
+    It ends in :data:`RECORDING_MARK`; an existing file is replaced only if
+    :func:`check_recording_path` accepts it.
 
     Returns
     -------
@@ -307,8 +338,9 @@ def save_static_html(meshcat, path):
         ``path``.
     """
     path = pathlib.Path(path)
+    check_recording_path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(meshcat.StaticHtml())
+    atomic_write_text(path, meshcat.StaticHtml() + "\n" + RECORDING_MARK, field="--record")
     return path
 
 

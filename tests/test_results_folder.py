@@ -30,16 +30,17 @@ def test_a_second_run_replaces_the_first_whole(tmp_path, capsys):
     assert list(json.loads((out / "summary.json").read_text())["runs"]) == ["proposed"]
 
 
-def test_a_folder_with_files_no_run_wrote_is_refused_unless_overwrite(tmp_path, capsys):
+def test_a_folder_with_files_no_run_wrote_is_refused_unless_overwrite_which_keeps_them(tmp_path, capsys):
     out = tmp_path / "mine"
     out.mkdir()
     (out / "notes.txt").write_text("my notes")
     assert _run(out) == 2
     err = capsys.readouterr().err
     assert err.startswith("safeadmit: error: --out: ") and "notes.txt" in err and "--overwrite" in err
-    assert (out / "notes.txt").read_text() == "my notes" and not (out / "summary.json").exists()
+    assert sorted(p.name for p in out.iterdir()) == ["notes.txt"]  # as found: no lock left behind
     assert _run(out, "--overwrite") == 0
-    assert not (out / "notes.txt").exists() and (out / "summary.json").exists()
+    assert _run(out, "--overwrite") == 0  # the first run's files replaced, the notes kept
+    assert (out / "notes.txt").read_text() == "my notes" and (out / "summary.json").exists()
 
 
 def test_a_second_writer_is_refused_while_the_first_holds_the_folder(tmp_path, capsys):

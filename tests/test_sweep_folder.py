@@ -121,7 +121,7 @@ def test_a_folder_that_is_not_a_sweep_is_refused(tmp_path, capsys):
         f"safeadmit: error: --out: {out} is not empty and has no sweep.yaml, so it is not a sweep folder "
         "(it holds plots, summary.json); choose a new or empty folder\n"
     )
-    assert sorted(path.name for path in out.iterdir()) == [".safeadmit.lock", "plots", "summary.json"]
+    assert sorted(path.name for path in out.iterdir()) == ["plots", "summary.json"]  # as found, no lock
 
     file = out / "summary.json"
     assert main(_args(file)) == 2

@@ -21,6 +21,7 @@ import time
 from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.diagrams import validate_scenario
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.results_folder import append_own
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.verify.campaign import Campaign, Range, campaign_names, load_campaign
 from safeadmit_drake.verify.report import (
@@ -242,7 +243,7 @@ def _worst_cases(setup, out, rows, refined):
                 continue
             value, row = max(scored, key=lambda item: item[0])
             name = f"{controller}-{objective}"
-            command = write_worst(out, setup.scenario, row, name)
+            command = write_worst(out, setup, row, name)
             scenario = load_scenario(setup.scenario, out / "worst" / f"{name}.yaml")
             result = simulate(scenario, controller)
             summary = summarize(result, scenario)
@@ -281,8 +282,7 @@ def _log_call(out, setup, controllers, runs, falsify_evaluations, computed, elap
         "elapsed_s": round(elapsed, 2),
         "argv": sys.argv[1:],
     }
-    with open(out / "calls.jsonl", "a") as stream:
-        stream.write(json.dumps(entry) + "\n")
+    append_own(out / "calls.jsonl", json.dumps(entry) + "\n")
 
 
 def _failures(rows):

@@ -28,7 +28,8 @@ import pathlib
 
 import numpy as np
 
-from safeadmit_drake.results_folder import atomic_write_text
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.results_folder import atomic_write_text, own_folder
 from safeadmit_drake.scenarios import dump_scenario
 from safeadmit_drake.sweep import METRIC_COLUMNS, SweepPoint, run_point
 from safeadmit_drake.sweep_table import SweepFolder, dump_manifest
@@ -240,7 +241,7 @@ class Runner:
         self.chunk = RUNS_PER_WORKER_PROCESS * max(workers, 1)
         self.progress = progress
         self.computed = 0
-        (folder.path / "samples").mkdir(exist_ok=True)
+        own_folder(folder.path / "samples")
 
     def rows(self, runs, label=""):
         """The rows of ``runs`` (in order), running those the folder does not hold."""
@@ -397,10 +398,30 @@ def confirmation(setup, row):
     return setup.run(row["controller"], theta, "confirm-reference", f"{row['sample']}-refined", refined=True)
 
 
-def write_worst(folder_path, scenario_argument, row, name):
-    """Copy the worst row's sample to ``worst/NAME.yaml``; return the replay command."""
-    source = pathlib.Path(folder_path) / row["sample_file"]
-    target = pathlib.Path(folder_path) / "worst" / f"{name}.yaml"
-    target.parent.mkdir(exist_ok=True)
-    atomic_write_text(target, source.read_text())
-    return f"safeadmit run {scenario_argument} --config {target}"
+def write_worst(folder_path, setup, row, name):
+    """Write the worst row's sample to ``worst/NAME.yaml``; return the replay command.
+
+    The sample is made again from the row's ``theta``, as its run was, and
+    checked against its file name (its scenario's hash); a missing
+    ``samples/`` file is written again.
+
+    Raises
+    ------
+    ScenarioError
+        Naming ``--out`` when the row's sample cannot be made again (a row
+        edited by hand or written by another version of the campaign).
+    """
+    folder = pathlib.Path(folder_path)
+    run = setup.run(row["controller"], json.loads(row["theta"]), row["phase"], row["sample"])
+    if run.identity_row()["sample_file"] != row["sample_file"]:
+        raise ScenarioError(
+            "--out",
+            f"the run {row['sample']} of {folder / 'results.csv'} cannot be made again from its theta "
+            f"(not {row['sample_file']}); run the campaign into a new folder",
+        )
+    source = own_folder(folder / "samples") / f"{run.sample_id}.yaml"
+    if not source.exists():
+        atomic_write_text(source, run.config_text)
+    target = own_folder(folder / "worst") / f"{name}.yaml"
+    atomic_write_text(target, run.config_text)
+    return f"safeadmit run {setup.scenario} --config {target}"
