@@ -9,7 +9,7 @@ import yaml
 
 from safeadmit_drake import ScenarioError, sweep
 from safeadmit_drake.cli import main
-from safeadmit_drake.results_folder import FolderLock
+from safeadmit_drake.results_folder import LOCK_NAME, FolderLock
 from safeadmit_drake.scenarios import dump_scenario, load_scenario
 from safeadmit_drake.sweep_table import ResultsFile
 
@@ -212,3 +212,37 @@ def test_a_rerun_that_means_the_same_runs_resumes_however_it_is_written(tmp_path
     assert main(["sweep", "paper-tracking", *again, "--set", "duration=1", *common]) == 0
     with open(out / sweep.CSV_NAME, newline="") as stream:
         assert len(list(csv.DictReader(stream))) == 4
+
+
+@pytest.mark.parametrize("name", ["results.csv", "sweep.yaml", LOCK_NAME, "samples", "samples/a.yaml"])
+def test_a_sweep_folder_holding_a_link_is_refused_and_left_as_found(tmp_path, capsys, name):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "a.yaml").write_text("key,error\nmine,\n")
+    out = tmp_path / "sweep"
+    assert main(_args(out, extra=["--workers", "1"])) == 0
+    capsys.readouterr()
+    if name == "samples":
+        os.symlink(elsewhere, out / name)
+    else:
+        (out / "samples").mkdir()  # as a campaign's folder has
+        (out / name).unlink(missing_ok=True)
+        os.symlink(elsewhere / "a.yaml", out / name)
+    before = {path: (os.readlink(path) if path.is_symlink() else path.read_bytes())
+              for path in out.rglob("*") if not path.is_dir() or path.is_symlink()}
+    assert main(_args(out, extra=["--workers", "1"])) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"safeadmit: error: --out: {out / name} is a symbolic link")
+    assert (elsewhere / "a.yaml").read_text() == "key,error\nmine,\n"
+    assert before == {path: (os.readlink(path) if path.is_symlink() else path.read_bytes())
+                      for path in out.rglob("*") if not path.is_dir() or path.is_symlink()}
+
+
+def test_a_sweep_into_a_path_below_a_file_exits_2(tmp_path, capsys):
+    file = tmp_path / "a-file"
+    file.write_text("mine")
+    assert main(_args(file / "sub")) == 2
+    assert capsys.readouterr().err == (
+        f"safeadmit: error: --out: cannot create {file / 'sub'}: {file} is a file, not a folder\n"
+    )
+    assert file.read_text() == "mine"

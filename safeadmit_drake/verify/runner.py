@@ -115,7 +115,7 @@ class CampaignRun(SweepPoint):
             "phase": self.phase,
             "sample": self.sample,
             "sample_file": f"samples/{self.sample_id}.yaml",
-            "theta": json.dumps([round(value, 17) for value in self.theta]),
+            "theta": json.dumps(list(self.theta)),  # each float as its repr, which reads back exactly
         }
 
 

@@ -1,11 +1,16 @@
 """Campaign runs: their identity, their confirmation runs, and the manifest that guards a folder."""
 
+import json
+import os
+
 import numpy as np
+import pytest
 import yaml
 
+from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.verify import prepare
-from safeadmit_drake.verify.runner import confirmation, manifest_differences
+from safeadmit_drake.verify.runner import confirmation, manifest_differences, write_worst
 
 SETUP, _ = prepare("paper-tracking", runs=2)
 THETA = np.linspace(0.05, 0.95, SETUP.space.size)
@@ -75,3 +80,33 @@ def test_the_smallest_crossings_are_confirmed_first_up_to_the_limit():
     rows.append(crossing("mc-z", 5e-6))  # inside its tolerance
     chosen = crossings_to_confirm(rows, limit=3)
     assert [row["sample"] for row in chosen] == ["mc-7", "mc-6", "mc-5"]
+
+
+def test_a_worst_case_whose_sample_file_was_removed_is_made_again_from_its_row(tmp_path):
+    # A search's sample (theta off any Monte Carlo point), as a resume finds it in results.csv.
+    theta = np.random.default_rng(5).random(SETUP.space.size) / 3.0
+    run = SETUP.run("proposed", theta, "falsify-actual", "fa-proposed-actual-00003")
+    row = json.loads(json.dumps(run.identity_row()))  # through the CSV's text, as read back
+    command = write_worst(tmp_path, SETUP, row, "proposed-actual")
+    assert (tmp_path / "worst" / "proposed-actual.yaml").read_text() == run.config_text
+    assert (tmp_path / row["sample_file"]).read_text() == run.config_text
+    assert command == f"safeadmit run paper-tracking --config {tmp_path / 'worst' / 'proposed-actual.yaml'}"
+
+    edited = {**row, "theta": json.dumps([0.5] * SETUP.space.size)}
+    with pytest.raises(ScenarioError) as info:
+        write_worst(tmp_path, SETUP, edited, "proposed-actual")
+    assert info.value.field == "--out" and "cannot be made again from its theta" in info.value.message
+
+
+def test_a_worst_folder_that_is_a_link_is_refused_and_its_target_kept(tmp_path):
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "proposed-actual.yaml").write_text("mine")
+    folder = tmp_path / "campaign"
+    folder.mkdir()
+    os.symlink(elsewhere, folder / "worst")
+    run = SETUP.run("proposed", THETA, "monte-carlo", "mc-000000")
+    with pytest.raises(ScenarioError) as info:
+        write_worst(folder, SETUP, run.identity_row(), "proposed-actual")
+    assert info.value.field == "--out" and str(folder / "worst") in info.value.message
+    assert (elsewhere / "proposed-actual.yaml").read_text() == "mine"
