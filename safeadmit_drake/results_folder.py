@@ -33,6 +33,8 @@ from safeadmit_drake.errors import ScenarioError
 
 LOCK_NAME = ".safeadmit.lock"
 TEMPORARY_PREFIX = ".safeadmit-"
+LOCK_ATTEMPTS = 10
+"""Times :class:`FolderLock` opens a lock file that is replaced as it locks it before giving up."""
 
 _TEMPORARY = re.compile(re.escape(TEMPORARY_PREFIX) + r"\d+-[0-9a-f]{16}\.tmp\.[^/]+")
 
@@ -224,7 +226,7 @@ class FolderLock:
         ``flock`` is opened again, so two writers never hold two files.
         """
         path = self.folder / LOCK_NAME
-        while True:
+        for _ in range(LOCK_ATTEMPTS):
             fd, made = self._open_lock()
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -240,6 +242,7 @@ class FolderLock:
                 if os.lstat(path).st_ino == os.fstat(fd).st_ino:
                     return fd, made
             os.close(fd)
+        raise ScenarioError(self.field, f"{path} was replaced each time it was locked")
 
     def _open_lock(self):
         """The lock file's descriptor, and whether this call created it; never through a link."""
