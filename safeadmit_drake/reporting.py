@@ -287,8 +287,8 @@ class RunWriter:
     """Collects the runs of one scenario into ``out_dir``, holding its lock (a context manager).
 
     Creating it locks the folder (:class:`~safeadmit_drake.results_folder.FolderLock`),
-    checks it and removes the earlier run's files; leaving the ``with``
-    block, or :meth:`close`, releases the lock.
+    checks it and removes the earlier run's files; :meth:`finish`, leaving
+    the ``with`` block or :meth:`close` releases the lock.
 
     Parameters
     ----------
@@ -370,7 +370,8 @@ class RunWriter:
 
         The figures are drawn here, after the tables, unless ``figures`` are
         their tasks, submitted already (:func:`submit_comparison_figures`),
-        whose results are awaited here.
+        whose results are awaited here. The writer's last call: it releases
+        the folder's lock.
         """
         rows = list(self.summary["runs"].items())
         finished = [run.result for run in self._ordered_runs() if run.entry["status"] == "completed"]
@@ -387,6 +388,7 @@ class RunWriter:
             staged = []
         for name, tmp in staged:
             replace_own(self.out / tmp, self.out / name)
+        self.close()
 
     def remove_temporary(self):
         """Remove the temporary files in the folder, such as those of runs that never arrived."""
