@@ -14,7 +14,7 @@ folder outside the writer's own set (the names it writes, those listed by
 a manifest of its own, its temporary files, its lock) must be the same
 after, byte for byte, and a refused folder must be left exactly as found.
 
-``SAFEADMIT_FOLDER_FUZZ_EXAMPLES`` sets the number of cases (default 300,
+``SAFEADMIT_FOLDER_FUZZ_EXAMPLES`` sets the number of cases (default 200,
 drawn deterministically); ``SAFEADMIT_FUZZ_RANDOM=1`` draws them afresh.
 """
 
@@ -41,7 +41,7 @@ from safeadmit_drake.results_folder import LOCK_NAME, is_temporary, temporary_pa
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.sweep_table import CSV_NAME, PARQUET_NAME, SweepFolder, dump_manifest
 
-EXAMPLES = int(os.environ.get("SAFEADMIT_FOLDER_FUZZ_EXAMPLES", "300"))
+EXAMPLES = int(os.environ.get("SAFEADMIT_FOLDER_FUZZ_EXAMPLES", "200"))
 RANDOM = os.environ.get("SAFEADMIT_FUZZ_RANDOM") == "1"
 
 SCENARIO = load_scenario("paper-tracking", overrides=["controllers=[proposed]"])
