@@ -22,6 +22,7 @@ import time
 from safeadmit_drake.controllers import CONTROLLER_NAMES
 from safeadmit_drake.diagrams import validate_scenario
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.results_folder import append_own
 from safeadmit_drake.scenarios import dump_scenario, load_scenario, read_yaml_file
 from safeadmit_drake.verify.campaign import (
     Campaign,
@@ -305,7 +306,7 @@ def _worst_cases(setup, out, rows, refined):
                 continue
             value, row = max(scored, key=lambda item: item[0])
             name = f"{controller}-{objective}"
-            command = write_worst(out, setup.scenario, row, name)
+            command = write_worst(out, setup, row, name)
             scenario = load_scenario(setup.scenario, out / "worst" / f"{name}.yaml")
             result = simulate(scenario, controller)
             summary = summarize(result, scenario)
@@ -344,8 +345,7 @@ def _log_call(out, setup, controllers, runs, falsify_evaluations, computed, elap
         "elapsed_s": round(elapsed, 2),
         "argv": sys.argv[1:],
     }
-    with open(out / "calls.jsonl", "a") as stream:
-        stream.write(json.dumps(entry) + "\n")
+    append_own(out / "calls.jsonl", json.dumps(entry) + "\n")
 
 
 def _failures(rows):
