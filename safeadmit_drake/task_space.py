@@ -173,6 +173,31 @@ class TaskSpaceModel:
         self._last = (key, state)
         return state
 
+    def point_state(self, x):
+        """``(ξ, ξ̇)`` at plant state ``x = [q; v]``: the point's kinematics alone.
+
+        Computed on the private context without the terms :meth:`evaluate`
+        keeps, so a monitor's reading at every step leaves the controller's
+        next :meth:`evaluate` as costly as on a robot.
+        """
+        plant, ctx, frame, world, origin, axes = (
+            self.plant, self.context, self.frame, self.world, self._origin, self.axes
+        )
+        plant.SetPositionsAndVelocities(ctx, x)
+        p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
+        J = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, frame, origin, world, world)
+        return p, J[axes] @ x[self.num_positions :]
+
+    def joint_damping(self):
+        """The diagonal ``D`` of the joints' viscous damping ``-D v`` on the private context (n,)."""
+        damping = np.zeros(self.plant.num_velocities())
+        for index in self.plant.GetJointIndices():
+            joint = self.plant.get_joint(index)
+            if joint.num_velocities():
+                start = joint.velocity_start()
+                damping[start : start + joint.num_velocities()] = joint.GetDampingVector(self.context)
+        return damping
+
     def orientation(self, q):
         """Rotation ``R`` of the end-effector frame in world at joint positions ``q``."""
         self.plant.SetPositions(self.context, q)

@@ -1,0 +1,135 @@
+"""Sampled momentum residual observer of an arm's external torque and task-space force."""
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
+
+from safeadmit_drake.laws.momentum_observer import momentum_residual_update, task_force_estimate
+
+_SUCCEEDED = EventStatus.Succeeded()
+
+
+class MomentumObserver(LeafSystem):
+    """``τ̂_ext = r`` and ``f̂ = J̄ᵀ r`` from measured joint positions and velocities and the held torque.
+
+    Runs :func:`~safeadmit_drake.laws.momentum_observer.momentum_residual_update`
+    every ``period`` on a model of the arm (a :class:`~safeadmit_drake.task_space.TaskSpaceModel`
+    on its own plant context: ``M(q)``, ``C(q, v) v - τ_g(q)`` and ``J``
+    through ``MultibodyPlant``, plus the joints' damping ``D v``); ``f̂`` is
+    :func:`~safeadmit_drake.laws.momentum_observer.task_force_estimate`. At
+    sample ``t_k`` it commits ``z_k`` (``r_k = K_O z_k``) with ``v_k``,
+    ``M_k``, ``h_k`` and ``f̂_k``. The outputs ``torque_estimate`` and
+    ``force_estimate`` are the law evaluated from the last commit to the
+    current time and inputs, so at ``t_k`` they are already ``r_k`` and
+    ``f̂_k`` before the commit: a controller sampled at the same instants
+    reads the estimate of the same sample, without a one-period delay (as
+    :class:`~safeadmit_drake.systems.residual_observer.ResidualObserver`,
+    whose commit is unrestricted for the same reason). ``sampled_force_estimate``
+    is ``f̂_k`` as committed, a state that costs nothing to log. The
+    residual starts at zero from the state measured at the initial time.
+
+    Input ports: ``measured_positions`` q (n), ``measured_velocities`` v
+    (n), ``actuation`` τ (n), the torque applied (held) since the last sample.
+    Output ports: ``torque_estimate`` r (n); ``force_estimate`` f̂ (m);
+    ``sampled_force_estimate`` f̂_k (m).
+
+    Parameters
+    ----------
+    task_model : TaskSpaceModel
+        The observer's model of the arm (the controller's, when shared: its
+        terms of one state are computed once for both).
+    observer_gain : float
+        ``K_O`` (1/s); ``0 < K_O · period < 1``.
+    period : float
+        Sample period ``T`` (s).
+
+    Raises
+    ------
+    ValueError
+        When ``K_O · period`` is not in (0, 1).
+    """
+
+    def __init__(self, task_model, observer_gain, period):
+        super().__init__()
+        self._model = task_model
+        self._K_O = float(observer_gain)
+        if not 0.0 < self._K_O * period < 1.0:
+            raise ValueError("observer_gain must satisfy 0 < K_O · period < 1")
+        self._damping = task_model.joint_damping()
+        n = task_model.plant.num_velocities()
+        m = len(task_model.axes)
+        self._n = n
+        self._q = self.DeclareVectorInputPort("measured_positions", task_model.plant.num_positions())
+        self._v = self.DeclareVectorInputPort("measured_velocities", n)
+        self._tau = self.DeclareVectorInputPort("actuation", n)
+        self._z = int(self.DeclareDiscreteState(n))
+        self._v_last = int(self.DeclareDiscreteState(n))
+        self._M_last = int(self.DeclareDiscreteState(n * n))
+        self._h_last = int(self.DeclareDiscreteState(n))
+        self._t_last = int(self.DeclareDiscreteState(1))
+        committed = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
+        self._f_last = int(committed)
+        self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._commit)
+        self._estimate = self.DeclareCacheEntry(
+            description="momentum_residual",
+            value_producer=ValueProducer(allocate=AbstractValue.Make(None).Clone, calc=self._calc_estimate),
+            prerequisites_of_calc={self.all_sources_ticket()},
+        )
+        self.DeclareVectorOutputPort(
+            "torque_estimate", n, self._calc_torque, prerequisites_of_calc={self._estimate.ticket()}
+        )
+        self.DeclareVectorOutputPort(
+            "force_estimate", m, self._calc_force, prerequisites_of_calc={self._estimate.ticket()}
+        )
+        self.DeclareStateOutputPort("sampled_force_estimate", committed)
+
+    def _terms(self, context):
+        """``(TaskSpaceState, h, v)`` at the measured state."""
+        v = self._v.Eval(context)
+        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), v]))
+        return kin, kin.bias_force + self._damping * v, v
+
+    def _calc_estimate(self, context, value):
+        kin, h, v = self._terms(context)
+        n = self._n
+        discrete = context.get_discrete_state()
+        z = momentum_residual_update(
+            discrete.value(self._z),
+            discrete.value(self._M_last).reshape(n, n),
+            kin.mass_matrix,
+            discrete.value(self._v_last),
+            v,
+            self._tau.Eval(context),
+            discrete.value(self._h_last),
+            h,
+            context.get_time() - discrete.value(self._t_last)[0],
+            self._K_O,
+        )
+        r = self._K_O * z
+        value.set_value((z, r, task_force_estimate(kin.jacobian, kin.mass_matrix, r), kin, h, v))
+
+    def _initialize(self, context, discrete_state):
+        kin, h, v = self._terms(context)
+        discrete_state.set_value(self._v_last, v)
+        discrete_state.set_value(self._M_last, kin.mass_matrix.ravel())
+        discrete_state.set_value(self._h_last, h)
+        discrete_state.set_value(self._t_last, [context.get_time()])
+        return _SUCCEEDED
+
+    def _commit(self, context, state):
+        z, _, f, kin, h, v = self._estimate.Eval(context)
+        discrete = state.get_mutable_discrete_state()
+        discrete.set_value(self._z, z)
+        discrete.set_value(self._v_last, v)
+        discrete.set_value(self._M_last, kin.mass_matrix.ravel())
+        discrete.set_value(self._h_last, h)
+        discrete.set_value(self._t_last, [context.get_time()])
+        discrete.set_value(self._f_last, f)
+        return _SUCCEEDED
+
+    def _calc_torque(self, context, output):
+        output.SetFromVector(self._estimate.Eval(context)[1])
+
+    def _calc_force(self, context, output):
+        output.SetFromVector(self._estimate.Eval(context)[2])
