@@ -7,6 +7,8 @@ arm (any URDF arm) is wired here::
     InteractionForce ─f_ext─┬──────────────▶ controller ──τ──▶ MultibodyPlant
     Disturbance ──d──▶ Adder ─▶ EndEffectorForce ───────────────▲   │
                                                                     q, v
+with the controller sampled when ``control.sampled`` is true (its
+measured joints, observer and timer in :mod:`safeadmit_drake.sampled_arm_diagram`),
 and the single-link testbed, whose controller is sampled, in
 :mod:`safeadmit_drake.single_link_diagram`. Both log the signals the
 controller exposes at every simulator step. Controllers are registered by
@@ -28,6 +30,12 @@ from safeadmit_drake.environment import (
     add_interaction_force,
 )
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.sampled_arm_diagram import (
+    add_sampled_arm_environment,
+    connect_observer,
+    sampled_arm_figures,
+    validate_control,
+)
 from safeadmit_drake.scenario_domains import check_scenario
 from safeadmit_drake.single_link_diagram import build_single_link_diagram
 from safeadmit_drake.systems.end_effector_force import EndEffectorForce
@@ -48,7 +56,7 @@ def validate_scenario(scenario):
     """
     arm = _checked_arm(scenario)
     for name in scenario.controllers:
-        _controller_adder(name, arm)
+        _controller_adder(name, arm, scenario)
         controller_module(name).design(scenario)
 
 
@@ -57,14 +65,21 @@ def _checked_arm(scenario):
     check_scenario(scenario)  # field domains first, so the arm is made from finite values
     arm = make_arm(scenario)
     validate_common(scenario)
+    validate_control(scenario, arm)
     return arm
 
 
-def _controller_adder(name, arm):
-    """The ``add_sampled`` or ``add_continuous`` of controller ``name`` for ``arm``."""
+def _controller_adder(name, arm, scenario):
+    """The ``add_sampled``, ``add_sampled_arm`` or ``add_continuous`` of controller ``name`` for ``arm``."""
     module = controller_module(name)
     if not arm.sampled:
-        return module.add_continuous
+        if not scenario.control.sampled:
+            return module.add_continuous
+        if not hasattr(module, "add_sampled_arm"):
+            raise ScenarioError(
+                "controllers", f"{name!r} has no sampled version for this arm (control.sampled: true)"
+            )
+        return module.add_sampled_arm
     if not hasattr(module, "add_sampled"):
         raise ScenarioError("controllers", f"{name!r} has no sampled version for the single link")
     return module.add_sampled
@@ -89,7 +104,7 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
     """
     controller_module(controller)  # an unknown name is the first error
     arm = _checked_arm(scenario)
-    add_controller = _controller_adder(controller, arm)
+    add_controller = _controller_adder(controller, arm, scenario)
     if arm.sampled:
         return build_single_link_diagram(scenario, controller, arm, add_controller)
     return _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat)
@@ -118,14 +133,20 @@ def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat
     builder.Connect(total.get_output_port(), applied.GetInputPort("force"))
     builder.Connect(applied.GetOutputPort("spatial_force"), plant.get_applied_spatial_force_input_port())
 
-    env = Environment(
-        arm=arm,
-        plant_state=plant.get_state_output_port(),
-        actuation=plant.get_actuation_input_port(),
-        interaction_force=force.get_output_port(),
-        initial_positions=q0,
-    )
+    sampled = scenario.control.sampled
+    observer = None
+    if sampled:
+        env, observer = add_sampled_arm_environment(builder, scenario, arm, plant, force, q0)
+    else:
+        env = Environment(
+            arm=arm,
+            plant_state=plant.get_state_output_port(),
+            actuation=plant.get_actuation_input_port(),
+            interaction_force=force.get_output_port(),
+            initial_positions=q0,
+        )
     parts = add_controller(builder, scenario, env)
+    observed = connect_observer(builder, observer, parts)
     view = None
     if meshcat is not None:
         view = add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts)
@@ -134,10 +155,16 @@ def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat
         "disturbance": disturbance.get_output_port(),
         "plant_state": plant.get_state_output_port(),
         **parts.logged,
+        **observed,
     }
     loggers = {name: LogVectorOutput(port, builder) for name, port in logged.items()}  # every step
     for name, logger in loggers.items():
         logger.set_name(f"log_{name}")
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}")
-    return diagram, DiagramHandles(plant, parts, loggers, q0, arm, view)
+    handles = DiagramHandles(plant, parts, loggers, q0, arm, view, observer=observer)
+    if sampled:
+        handles.update_timer, handles.testbed_figures = sampled_arm_figures(
+            parts, scenario.control.period, observer is not None
+        )
+    return diagram, handles

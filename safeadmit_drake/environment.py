@@ -2,8 +2,9 @@
 
 A diagram builder makes the arm's side of the loop (the plant, the human
 force and the disturbance, and for a sampled testbed its sensors and
-amplifier), hands the controller builder an :class:`Environment` or a
-:class:`SampledEnvironment` of ports, and gets back :class:`ControllerParts`.
+amplifier), hands the controller builder an :class:`Environment`, a
+:class:`SampledEnvironment` (the single link) or a :class:`SampledArmEnvironment`
+(a URDF arm, sampled) of ports, and gets back :class:`ControllerParts`.
 """
 
 import dataclasses
@@ -42,6 +43,28 @@ class SampledEnvironment:
 
 
 @dataclasses.dataclass
+class SampledArmEnvironment:
+    """Ports of a URDF arm a sampled controller connects to (``control.sampled``), and its model.
+
+    ``measured_positions`` and ``measured_velocities`` are the joints' q and
+    v, ``force`` the force the controller reads (a sensor's, or the momentum
+    observer's estimate), ``actuation`` the plant's torque input.
+    ``task_model`` is the controller's model of the arm, shared with the
+    observer so that the terms of one sample are computed once;
+    ``period`` the sample period (s).
+    """
+
+    arm: object
+    task_model: object
+    measured_positions: object
+    measured_velocities: object
+    force: object
+    actuation: object
+    initial_positions: np.ndarray
+    period: float
+
+
+@dataclasses.dataclass
 class ControllerParts:
     """What a controller builder returns: its main system, its design and the ports to log.
 
@@ -62,10 +85,11 @@ class ControllerParts:
 class DiagramHandles:
     """The built diagram's parts, for simulation and inspection.
 
-    ``observer`` is the single-link testbed's force observer;
-    ``testbed_figures(log_time, log_signals) -> dict`` its figures of a run;
-    ``update_timer(root_context)``, called after every simulator step, times
-    its sampled controller's update from outside.
+    ``observer`` is the force observer of a sampled loop (the single-link
+    testbed's, or a sampled arm's momentum observer);
+    ``testbed_figures(log_time, log_signals) -> dict`` the sampled loop's
+    figures of a run; ``update_timer(root_context)``, called after every
+    simulator step, times its sampled controller's update from outside.
     """
 
     plant: object

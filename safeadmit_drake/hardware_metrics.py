@@ -1,8 +1,10 @@
-"""Figures of the single-link experiment: force estimation and real-time cost.
+"""Figures of a sampled control loop: force estimation and real-time cost.
 
-``force_estimate_rms_error`` is ``sqrt(mean_t (f̂ - f_ext)²)`` over the logged
-samples (N); ``force_estimate_lag_s`` is the delay ``L`` (a whole number of
-log periods up to ``max_lag``) minimizing the RMS of ``f̂(t) - f_ext(t - L)``.
+``force_estimate_rms_error`` is ``sqrt(mean_t ‖f̂ - f_ext‖²)`` over the logged
+samples (N; the Euclidean norm over the task axes, the absolute value on
+one), ``force_estimate_max_error`` its largest ``‖f̂ - f_ext‖``;
+``force_estimate_lag_s`` is the delay ``L`` (a whole number of log periods
+up to ``max_lag``) minimizing the RMS of ``f̂(t) - f_ext(t - L)``.
 The controller step times are the wall times of its sampled updates, to be
 compared with the sample period (the real-time budget).
 """
@@ -10,27 +12,45 @@ compared with the sample period (the real-time budget).
 import numpy as np
 
 
+def _rows(values, count):
+    """``values`` as an array of ``count`` rows, one column per task axis."""
+    return np.asarray(values, dtype=float).reshape(count, -1)
+
+
 def force_estimate_lag(t, force, estimate, max_lag=0.2):
-    """Delay of ``estimate`` behind ``force`` (s), or ``None`` when the force is constant."""
-    force = np.asarray(force, dtype=float).ravel()
-    estimate = np.asarray(estimate, dtype=float).ravel()
+    """Delay of ``estimate`` behind ``force`` (s), or ``None`` when the force is constant.
+
+    ``force`` and ``estimate`` are (N,) or (N, m); the delay is common to the axes.
+    """
+    force = _rows(force, len(t))
+    estimate = _rows(estimate, len(t))
     if np.ptp(force) == 0.0:
         return None
     dt = float(np.median(np.diff(t)))
     shifts = np.arange(0, int(round(max_lag / dt)) + 1)
-    errors = [np.mean((estimate[s:] - force[: force.size - s]) ** 2) for s in shifts]
+    errors = [np.mean((estimate[s:] - force[: len(force) - s]) ** 2) for s in shifts]
     return float(shifts[int(np.argmin(errors))] * dt)
 
 
-def hardware_summary(t, force, estimate, step_times, period, updates=None):
-    """The hardware figures merged into a run's ``summary.json`` entry.
+def force_estimate_summary(t, force, estimate):
+    """``force_estimate_rms_error``, ``…_max_error`` and ``…_lag_s`` of ``estimate`` against ``force``.
+
+    Both are (N,) or (N, m), at the log times ``t`` (N,).
+    """
+    error = _rows(estimate, len(t)) - _rows(force, len(t))
+    distance = np.abs(error[:, 0]) if error.shape[1] == 1 else np.linalg.norm(error, axis=1)
+    return {
+        "force_estimate_rms_error": float(np.sqrt(np.mean(distance**2))),
+        "force_estimate_max_error": float(np.max(distance)),
+        "force_estimate_lag_s": force_estimate_lag(t, force, estimate),
+    }
+
+
+def update_time_summary(step_times, period, updates=None):
+    """The controller's period, its number of updates and, when timed, its step times' statistics.
 
     Parameters
     ----------
-    t : ndarray (N,)
-        Log sample times.
-    force, estimate : ndarray (N,) or (N, 1)
-        True tip force ``f_ext`` and the observer's ``f̂``.
     step_times : ndarray
         Wall time (s) of each timed controller update.
     period : float
@@ -39,12 +59,8 @@ def hardware_summary(t, force, estimate, step_times, period, updates=None):
         The number of updates of the run, when not every one was timed
         (default: one per step time).
     """
-    error = np.asarray(estimate, dtype=float) - np.asarray(force, dtype=float)
     steps = np.asarray(step_times, dtype=float)
     summary = {
-        "force_estimate_rms_error": float(np.sqrt(np.mean(error**2))),
-        "force_estimate_max_error": float(np.max(np.abs(error))),
-        "force_estimate_lag_s": force_estimate_lag(t, force, estimate),
         "controller_period_s": float(period),
         "controller_updates": int(steps.size if updates is None else updates),
     }
@@ -56,3 +72,12 @@ def hardware_summary(t, force, estimate, step_times, period, updates=None):
             controller_step_budget_fraction_p99=float(np.percentile(steps, 99) / period),
         )
     return summary
+
+
+def hardware_summary(t, force, estimate, step_times, period, updates=None):
+    """The figures of a sampled loop with a force estimate, merged into a run's ``summary.json`` entry.
+
+    :func:`force_estimate_summary` of ``estimate`` against the true
+    ``force`` at the log times ``t`` (N,), and :func:`update_time_summary`.
+    """
+    return {**force_estimate_summary(t, force, estimate), **update_time_summary(step_times, period, updates)}

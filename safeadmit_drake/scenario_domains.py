@@ -123,6 +123,8 @@ FIELD_DOMAINS = {
     "hardware.tachometer_noise": nonnegative(1e3, "rad/s"),
     "hardware.noise_seed": _SEED,
     "hardware.observer_gain": positive(1e5, "1/s"),
+    "control.period": positive(1.0, "s"),
+    "control.observer_gain": positive(1e5, "1/s"),
     "simulator.max_step_size": positive(10.0, "s"),
     "simulator.accuracy": Domain(1e-12, 1.0),
     "simulator.start_time": Domain(0.0, 0.0, unit="s (a run starts at t = 0; set duration)"),

@@ -103,13 +103,35 @@ class HardwareConfig:
 
 
 @dataclasses.dataclass
+class ControlConfig:
+    """How the controllers of a URDF arm run: continuous (the default) or sampled, as on a robot.
+
+    With ``sampled: true`` the controller updates every ``period`` s from
+    the measured joint positions and velocities and holds its torque in
+    between (zero-order hold); every controller named must have a sampled
+    version. ``force_input`` is the force it reads: ``sensor`` (the human's
+    force, as a force–torque sensor at the end effector measures it) or
+    ``observer`` (the estimate of a momentum observer on the controller's
+    model of the arm, with gain ``observer_gain`` ``K_O`` (1/s),
+    ``0 < K_O period < 1``). The single link is always sampled, by its
+    ``hardware`` section.
+    """
+
+    sampled: bool = False
+    period: float = 1e-3
+    force_input: str = "sensor"
+    observer_gain: float = 100.0
+
+
+@dataclasses.dataclass
 class _ScenarioFields:
     """A complete run: arm, task, force, disturbance, controllers, numerics.
 
     Each controller registered in :data:`~safeadmit_drake.controllers.CONTROLLER_NAMES`
     adds its section, named after it, of its module's ``Config`` type.
 
-    ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its
+    ``control`` runs a URDF arm's controller continuous or sampled
+    (:class:`ControlConfig`). ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its
     accuracy). ``witness_accuracy`` is the context accuracy that sets the
     witness isolation window, ``0.01 × witness_accuracy`` seconds (null: the
     integrator's accuracy); 1e-2 locates each mode switch to 1e-4 s, where
@@ -131,6 +153,7 @@ class _ScenarioFields:
     force: ForceConfig = dataclasses.field(default_factory=ForceConfig)
     disturbance: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
     hardware: HardwareConfig = dataclasses.field(default_factory=HardwareConfig)
+    control: ControlConfig = dataclasses.field(default_factory=ControlConfig)
     simulator: SimulatorConfig = dataclasses.field(
         default_factory=lambda: SimulatorConfig(
             integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.1

@@ -43,3 +43,19 @@ def test_summary_without_updates_has_no_step_times():
     summary = hardware_summary(t, np.zeros_like(t), np.zeros_like(t), [], T)
     assert summary["controller_updates"] == 0
     assert "controller_step_time_p99_s" not in summary
+
+
+def test_the_figures_of_several_axes_take_the_norm_of_the_error():
+    t = np.arange(0.0, 3.0, T)
+    force = np.column_stack([_push(t), -_push(t)])
+    offset = np.array([0.3, 0.4])  # a constant error of norm 0.5
+    summary = hardware_summary(t, force, force + offset, [], T)
+    assert summary["force_estimate_rms_error"] == pytest.approx(0.5)
+    assert summary["force_estimate_max_error"] == pytest.approx(0.5)
+
+
+def test_the_lag_of_several_axes_is_common_to_them():
+    t = np.arange(0.0, 3.0, T)
+    force = np.column_stack([_push(t), 0.5 * _push(t - 0.2)])
+    delayed = np.column_stack([_push(t - 0.02), 0.5 * _push(t - 0.22)])
+    assert force_estimate_lag(t, force, delayed) == pytest.approx(0.02, abs=T / 2)

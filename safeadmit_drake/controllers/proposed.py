@@ -3,7 +3,8 @@
 :func:`design` validates the ``proposed`` section and computes its matrices (eq.A2cond,
 eq.errorset, eq.Kuplaw); :func:`add_continuous` wires it for a continuous arm
 (:class:`SwitchedReferenceModel` + :class:`AdaptiveGain` + :class:`TaskSpaceAdmittanceController`);
-:func:`add_sampled` wires the 1 kHz :class:`SingleLinkProposedController` of the testbed.
+:func:`add_sampled` wires the 1 kHz :class:`SingleLinkProposedController` of the testbed, and
+:func:`add_sampled_arm` the :class:`SampledProposedController` of a URDF arm (``control.sampled``).
 """
 
 import dataclasses
@@ -32,6 +33,7 @@ from safeadmit_drake.laws.lyapunov import (
 from safeadmit_drake.laws.switching import SWITCHING_LAWS
 from safeadmit_drake.scenario_domains import GAIN, bounded, nonnegative, positive
 from safeadmit_drake.systems.adaptive_gain import GAIN_INITIALIZATIONS, AdaptiveGain
+from safeadmit_drake.systems.sampled_proposed_controller import SampledProposedController
 from safeadmit_drake.systems.single_link_proposed_controller import SingleLinkProposedController
 from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceModel
 from safeadmit_drake.systems.task_space_admittance_controller import TaskSpaceAdmittanceController
@@ -249,6 +251,43 @@ def add_sampled(builder, scenario, env):
             "reference_state": controller.GetOutputPort("reference_state"),
             "mode": controller.GetOutputPort("mode"),
             "invariance_value": controller.GetOutputPort("invariance_value"),
+            "gain": controller.GetOutputPort("gain"),
+        },
+    )
+
+
+def add_sampled_arm(builder, scenario, env):
+    """The paper's controller on a URDF arm, sampled every ``control.period`` on ``env.task_model``."""
+    parameters = design(scenario)
+    cfg = scenario.proposed
+    adm = scenario.admittance
+    controller = builder.AddNamedSystem(
+        "sampled_proposed_controller",
+        SampledProposedController(
+            env.task_model,
+            parameters,
+            (adm.mass, adm.damping, adm.stiffness),
+            scenario.desired_position,
+            cfg.stiff.stiffness,
+            env.period,
+            cfg.adaptation_rate,
+            switching_law=cfg.switching_law,
+            hysteresis=cfg.hysteresis,
+        ),
+    )
+    builder.Connect(env.measured_positions, controller.GetInputPort("measured_positions"))
+    builder.Connect(env.measured_velocities, controller.GetInputPort("measured_velocities"))
+    builder.Connect(env.force, controller.GetInputPort("force"))
+    builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
+    return ControllerParts(
+        controller=controller,
+        design=parameters,
+        reference=controller,
+        logged={
+            "task_state": controller.GetOutputPort("task_state"),
+            "actuation": controller.GetOutputPort("actuation"),
+            "reference_state": controller.GetOutputPort("reference_state"),
+            "mode": controller.GetOutputPort("mode"),
             "gain": controller.GetOutputPort("gain"),
         },
     )
