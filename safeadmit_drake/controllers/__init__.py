@@ -5,7 +5,10 @@ A controller module owns its whole path from the scenario to the diagram:
 ``add_continuous(builder, scenario, env)`` adds it for a continuous arm
 (:class:`~safeadmit_drake.environment.Environment`); ``add_sampled(builder,
 scenario, env)``, where it exists, adds its sampled version for the
-single-link testbed (:class:`~safeadmit_drake.environment.SampledEnvironment`).
+single-link testbed (:class:`~safeadmit_drake.environment.SampledEnvironment`);
+``add_sampled_arm(builder, scenario, env)``, where it exists, its sampled
+version for a URDF arm with ``control.sampled``
+(:class:`~safeadmit_drake.environment.SampledArmEnvironment`).
 Each returns the :class:`~safeadmit_drake.environment.ControllerParts` to log.
 """
 
