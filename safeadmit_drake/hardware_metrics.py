@@ -46,7 +46,7 @@ def force_estimate_summary(t, force, estimate):
     }
 
 
-def update_time_summary(step_times, period, updates=None):
+def update_time_summary(step_times, period, updates=None, cpu_step_times=()):
     """The controller's period, its number of updates and, when timed, its step times' statistics.
 
     Parameters
@@ -58,6 +58,9 @@ def update_time_summary(step_times, period, updates=None):
     updates : int, optional
         The number of updates of the run, when not every one was timed
         (default: one per step time).
+    cpu_step_times : ndarray, optional
+        The CPU time (s) of each timed update, reported as
+        ``controller_step_cpu_time_median_s`` and ``…_p99_s`` when given.
     """
     steps = np.asarray(step_times, dtype=float)
     summary = {
@@ -70,6 +73,12 @@ def update_time_summary(step_times, period, updates=None):
             controller_step_time_p99_s=float(np.percentile(steps, 99)),
             controller_step_time_max_s=float(np.max(steps)),
             controller_step_budget_fraction_p99=float(np.percentile(steps, 99) / period),
+        )
+    cpu = np.asarray(cpu_step_times, dtype=float)
+    if cpu.size:
+        summary.update(
+            controller_step_cpu_time_median_s=float(np.median(cpu)),
+            controller_step_cpu_time_p99_s=float(np.percentile(cpu, 99)),
         )
     return summary
 

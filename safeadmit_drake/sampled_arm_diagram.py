@@ -115,12 +115,11 @@ def sampled_arm_figures(parts, period, observed):
     """``(update_timer, figures)``: the timer of the controller's update and the loop's figures.
 
     ``figures(log_time, log_signals)`` gives :func:`update_time_summary`
-    and, when ``observed``, :func:`force_estimate_summary` of the logged
+    (wall and CPU times) and, when ``observed``, :func:`force_estimate_summary` of the logged
     ``force_estimate`` against the ``interaction_force``.
     """
-    timer = UpdateTimer(
-        parts.controller, period, unrestricted=True, stride=max(1, int(round(TIMED_UPDATE_PERIOD / period)))
-    )
+    stride = max(1, int(round(TIMED_UPDATE_PERIOD / period)))
+    timer = UpdateTimer(parts.controller, period, unrestricted=True, stride=stride, cpu_time=True)
 
     def figures(log_time, log_signals):
         updates = int(np.ceil(log_time[-1] / period - 1e-9))  # at 0, T, 2T, … before the horizon
@@ -128,7 +127,7 @@ def sampled_arm_figures(parts, period, observed):
         if observed:
             force, estimate = log_signals["interaction_force"], log_signals["force_estimate"]
             summary.update(force_estimate_summary(log_time, force, estimate))
-        summary.update(update_time_summary(timer.step_times, period, updates))
+        summary.update(update_time_summary(timer.step_times, period, updates, timer.cpu_step_times))
         return summary
 
     return timer, figures

@@ -81,14 +81,20 @@ class UpdateTimer:
     unrestricted : bool
     stride : int
         Time every ``stride``-th sample.
+    cpu_time : bool
+        Also record the process's CPU time of each timed update (``thread_time_ns``
+        read inside the wall-time window): on a shared machine the wall time's tail
+        is the scheduler's, the CPU time the update's own.
 
     Attributes
     ----------
     step_times : list of float
         The wall time of each timed update (s).
+    cpu_step_times : list of float
+        Its CPU time (s), when ``cpu_time``.
     """
 
-    def __init__(self, controller, period, unrestricted, stride=1):
+    def __init__(self, controller, period, unrestricted, stride=1, cpu_time=False):
         self._controller = controller
         self._period = float(period)
         self._stride = int(stride)
@@ -99,7 +105,9 @@ class UpdateTimer:
             self._scratch = controller.AllocateDiscreteVariables()
             self._update = controller.CalcForcedDiscreteVariableUpdate
         self._last_sample = -1
+        self._cpu_time = cpu_time
         self.step_times = []
+        self.cpu_step_times = []
 
     def __call__(self, root_context):
         t = root_context.get_time()
@@ -109,9 +117,18 @@ class UpdateTimer:
         self._last_sample = k
         context = self._controller.GetMyContextFromRoot(root_context)
         update, scratch, clock = self._update, self._scratch, time.perf_counter_ns
-        start = clock()
-        update(context, scratch)
-        elapsed = clock() - start
+        if self._cpu_time:
+            cpu = time.thread_time_ns
+            start = clock()
+            cpu_start = cpu()
+            update(context, scratch)
+            cpu_elapsed = cpu() - cpu_start
+            elapsed = clock() - start
+            self.cpu_step_times.append(cpu_elapsed * 1e-9)
+        else:
+            start = clock()
+            update(context, scratch)
+            elapsed = clock() - start
         self.step_times.append(elapsed * 1e-9)
 
 

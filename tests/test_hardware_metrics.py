@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.hardware_metrics import force_estimate_lag, hardware_summary
+from safeadmit_drake.hardware_metrics import force_estimate_lag, hardware_summary, update_time_summary
 
 T = 1e-3
 
@@ -59,3 +59,11 @@ def test_the_lag_of_several_axes_is_common_to_them():
     force = np.column_stack([_push(t), 0.5 * _push(t - 0.2)])
     delayed = np.column_stack([_push(t - 0.02), 0.5 * _push(t - 0.22)])
     assert force_estimate_lag(t, force, delayed) == pytest.approx(0.02, abs=T / 2)
+
+
+def test_cpu_step_times_are_reported_beside_the_wall_times_when_given():
+    summary = hardware_summary(np.arange(0.0, 1.0, T), np.zeros(1000), np.zeros(1000), [2e-4, 9e-3], T)
+    assert "controller_step_cpu_time_p99_s" not in summary
+    summary = update_time_summary([2e-4, 9e-3], T, cpu_step_times=[1e-4, 1e-4, 3e-4])
+    assert summary["controller_step_cpu_time_median_s"] == pytest.approx(1e-4)
+    assert 1e-4 < summary["controller_step_cpu_time_p99_s"] <= 3e-4

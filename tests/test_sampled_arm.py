@@ -73,6 +73,8 @@ def test_its_update_is_timed_from_outside_every_tenth_sample(sampled):
     assert summary["controller_period_s"] == 1e-3
     assert summary["controller_updates"] == 3000
     assert 0 < summary["controller_step_time_median_s"] <= summary["controller_step_time_p99_s"]
+    # The CPU time is read inside the wall-time window: never more than it, sample by sample.
+    assert 0 < summary["controller_step_cpu_time_median_s"] <= summary["controller_step_time_median_s"]
     assert "force_estimate_rms_error" not in summary  # the sensor's force: nothing estimated
 
 
