@@ -5,6 +5,7 @@ import importlib.metadata
 import numpy as np
 import pytest
 
+from safeadmit_drake.laws.force_profiles import bump_force_rate_bound
 from safeadmit_drake.metrics import summarize
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
@@ -52,3 +53,27 @@ def test_orientation_drift_and_limit_margins_are_reported(panda_run):
     assert 0 <= summary["orientation_drift"] < 0.05  # rad: held in the null space of the task
     assert summary["joint_limit_margin"] > 0.1
     assert summary["torque_limit_margin"] > 0 and summary["torque_limit_fraction"] < 1
+
+
+def test_sampled_with_the_momentum_observer_the_panda_keeps_its_box():
+    push = [[0.75, 0.25, 0.9, 1.6, 1.2, 0.0]]  # toward the x and y walls, 0.05 s to 1.45 s
+    overrides = [
+        "controllers=[proposed]",
+        "control.sampled=true",
+        "control.force_input=observer",
+        "force.profile=bumps",
+        f"force.bumps={push}",
+    ]
+    scenario = load_scenario("panda-box", overrides=overrides, duration=1.5)
+    result = simulate(scenario)
+    summary = summarize(result, scenario)
+    assert summary["status"] == "completed"
+    assert summary["max_constraint_value"] < 0
+    speed = np.max(np.abs(result.step_signals["reference_state"][:, 3:]))
+    assert summary["max_reference_constraint_value"] <= speed * scenario.control.period
+    # The estimate through Λ J M⁻¹ of the 7-joint arm with gravity: within the lag of a first-order
+    # filter behind a force of bounded rate, R (1/K_O + T), as on the two-link arm.
+    rate = np.linalg.norm(bump_force_rate_bound(push))
+    control = scenario.control
+    assert summary["force_estimate_max_error"] <= rate * (1.0 / control.observer_gain + control.period)
+    assert summary["controller_updates"] == 1500
