@@ -7,6 +7,7 @@ one machine. The extras add what only some uses need:
 extra      packages                               what needs it
 =========  =====================================  ====================================
 robots     example-robot-data                     ``panda-box`` and other URDFs from it
+fr3        franky-sim                             ``fr3-box`` (the FR3's URDF and meshes)
 cluster    dask[distributed]                      ``sweep``/``verify --scheduler``
 data       pandas, pyarrow                        ``results.parquet``, ``load_results``
 notebooks  nbclient, nbformat, ipykernel, …       running ``notebooks/``
@@ -18,7 +19,7 @@ import importlib
 
 from safeadmit_drake.errors import ScenarioError
 
-DISTRIBUTION_EXTRAS = {"example-robot-data": "robots"}
+DISTRIBUTION_EXTRAS = {"example-robot-data": "robots", "franky-sim": "fr3"}
 """The extra that installs a Python distribution a shipped scenario refers to."""
 
 

@@ -341,10 +341,16 @@ class UrdfArmModel:
 
 
 class _UnsupportedTagFilter(logging.Filter):
-    """Drops the parser's notes on URDF tags it ignores (``safety_controller``, …)."""
+    """Drops the parser's notes on what of a URDF it ignores (``safety_controller``, joint friction)."""
+
+    IGNORED = (
+        "is currently unsupported and will be ignored",
+        "does not currently support non-zero joint friction",
+    )
 
     def filter(self, record):
-        return "is currently unsupported and will be ignored" not in record.getMessage()
+        message = record.getMessage()
+        return not any(note in message for note in self.IGNORED)
 
 
 @contextlib.contextmanager

@@ -1,0 +1,41 @@
+"""The Franka Research 3 of franky-sim in its box, sampled at 1 kHz with the force estimated."""
+
+import importlib.metadata
+
+import numpy as np
+import pytest
+
+from safeadmit_drake.arms import make_arm
+from safeadmit_drake.laws.force_profiles import bump_force_rate_bound
+from safeadmit_drake.metrics import summarize
+from safeadmit_drake.scenarios import load_scenario
+from safeadmit_drake.simulate import simulate
+
+try:
+    importlib.metadata.distribution("franky-sim")
+except importlib.metadata.PackageNotFoundError:
+    pytest.skip("needs the fr3 extra (franky-sim)", allow_module_level=True)
+
+
+def test_the_fr3_is_a_redundant_arm_with_its_published_torque_limits():
+    scenario = load_scenario("fr3-box")
+    arm = make_arm(scenario)
+    assert arm.num_positions == 7 and arm.redundant  # the fingers welded
+    np.testing.assert_array_equal(arm.effort_limits, [87.0] * 4 + [12.0] * 3)  # N m, Franka's datasheet
+    assert scenario.control.sampled and scenario.control.force_input == "observer"
+
+
+def test_pushed_toward_two_walls_the_fr3_keeps_its_box_with_the_estimated_force():
+    push = [[0.75, 0.25, 0.9, 1.6, 1.2, 0.0]]  # toward the x and y walls, 0.05 s to 1.45 s
+    overrides = ["force.profile=bumps", f"force.bumps={push}"]
+    scenario = load_scenario("fr3-box", overrides=overrides, duration=1.5)
+    result = simulate(scenario)
+    summary = summarize(result, scenario)
+    assert summary["status"] == "completed"
+    assert summary["max_constraint_value"] < 0
+    speed = np.max(np.abs(result.step_signals["reference_state"][:, 3:]))
+    assert summary["max_reference_constraint_value"] <= speed * scenario.control.period
+    rate = np.linalg.norm(bump_force_rate_bound(push))
+    control = scenario.control
+    assert summary["force_estimate_max_error"] <= rate * (1.0 / control.observer_gain + control.period)
+    assert 0 < summary["torque_limit_fraction"] < 1
