@@ -23,7 +23,9 @@ the paper bounds by ``reference_envelope`` ``D̄`` (eq.errorset).
 ``reference_tracking`` holds the same for ``e_a = ξ - ξ_r``.
 
 **Force.** ``max_force_over_bound = max_{t,i} |f_i(t)| - f̄_i`` for a design with a force
-bound ``f̄`` (eq.A2cond): how far the applied force exceeded the design's assumption.
+bound ``f̄`` (eq.A2cond): how far the applied force exceeded the design's assumption. The
+maximum is the profile's own over ``[0, T]``
+(:func:`~safeadmit_drake.input_timing.peak_force`), not that of the steps.
 
 **Control.** ``rms_control = sqrt(∫‖τ‖² dt / T)`` of the joint torque ``τ``,
 ``max_control = max_{t,j} |τ_j|`` over the step ends;
@@ -39,6 +41,7 @@ import math
 
 import numpy as np
 
+from safeadmit_drake.input_timing import peak_force
 from safeadmit_drake.laws.box_bound import BoxBound
 
 SCALAR_METRICS = (
@@ -229,7 +232,7 @@ def _figures(result, scenario):
     force_bound = getattr(result.design, "force_bound", None)
     if force_bound is not None:
         # f̄ of eq.A2cond is a design assumption; the run applies whatever force its scenario says.
-        over = np.abs(signals["interaction_force"]) - force_bound
+        over = peak_force(scenario.force, result.sim_time_s) - force_bound
         summary["max_force_over_bound"] = float(np.max(over))
     if result.switch_events:
         summary["max_abs_guard_at_switch"] = float(max(abs(event.guard) for event in result.switch_events))

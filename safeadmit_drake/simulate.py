@@ -19,6 +19,7 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
+from safeadmit_drake.input_timing import input_schedule
 from safeadmit_drake.metrics import witness_window
 from safeadmit_drake.witness_steps import WitnessStepControl
 
@@ -96,7 +97,11 @@ def simulate(scenario, controller="proposed", meshcat=None):
     ``0.01 × accuracy`` seconds, is ``scenario.witness_accuracy``, or the
     integrator's accuracy when that is null. Between steps a
     :class:`~safeadmit_drake.witness_steps.WitnessStepControl` sizes the
-    integrator's steps around the reference's witness crossings. With a
+    integrator's steps around the reference's witness crossings. The run
+    is advanced through the stretches of
+    :func:`~safeadmit_drake.input_timing.input_schedule`, so that a step
+    ends at every break of the inputs, each stretch's steps capped as its
+    inputs need (in fixed-step mode the step stays the scenario's). With a
     ``meshcat``, the arm and its safe box are drawn in it while the run goes, and the run is
     published to it as an animation
     (:func:`safeadmit_drake.visualization.save_static_html` saves it).
@@ -122,7 +127,11 @@ def simulate(scenario, controller="proposed", meshcat=None):
     start = time.perf_counter()
     try:
         simulator.Initialize()
-        simulator.AdvanceTo(scenario.duration)
+        for end, input_limit in input_schedule(scenario):
+            steps.set_input_limit(input_limit)
+            simulator.AdvanceTo(end)
+            if guard.failure is not None:
+                break
     except Exception as error:  # noqa: BLE001 - any failure of a system ends the run as failed
         failure = RunFailure(context.get_time(), f"{type(error).__name__}: {_first_line(error)}")
     except SystemExit as error:

@@ -33,6 +33,9 @@ On ``paper-tracking`` the 88 switches then take 5,415 derivative
 evaluations in all, against 11,700 with Drake's steps alone.
 
 The crossings are still located by Drake's isolation, to the same window.
+The inputs' own limit on the step (:mod:`safeadmit_drake.input_timing`),
+set for each stretch of the run with :meth:`WitnessStepControl.set_input_limit`,
+caps every step besides.
 """
 
 import math
@@ -71,6 +74,8 @@ class WitnessStepControl:
         self._integrator = integrator
         self._active = not integrator.get_fixed_step_mode()
         self._max_step = integrator.get_maximum_step_size()
+        self._input_limit = math.inf
+        self._witness_limit = math.inf
         self._limit = self._max_step
         self._window = float(window)
         self._distances = distances
@@ -83,7 +88,7 @@ class WitnessStepControl:
             return
         time = root_context.get_time()
         steps = self._integrator.get_num_steps_taken()
-        limit = self._max_step
+        limit = math.inf
         isolated = self._time is not None and steps - self._steps > 1
         if isolated and time - self._time >= self._window:
             limit = min(limit, time - self._time)
@@ -92,10 +97,21 @@ class WitnessStepControl:
             if isolated and any(distance <= 0.0 for distance in distances.values()):
                 limit = min(limit, 0.5 * self._window)  # the isolation ended on a switch: record after it
             limit = min(limit, self._approach(time, distances))
+        self._witness_limit = limit
+        self._apply()
+        self._time, self._steps = time, steps
+
+    def set_input_limit(self, limit):
+        """Cap the steps at ``limit`` (s; inf: no cap) from the next one on, until set again."""
+        self._input_limit = limit
+        if self._active:
+            self._apply()
+
+    def _apply(self):
+        limit = min(self._max_step, self._input_limit, self._witness_limit)
         if limit != self._limit:
             self._integrator.set_maximum_step_size(limit)
             self._limit = limit
-        self._time, self._steps = time, steps
 
     def _approach(self, time, distances):
         """The smallest :func:`approach_step` over the witnesses nearing their crossing."""
