@@ -168,6 +168,8 @@ def _run(args):
             failures = _run_here(scenario, writer, args)
             writer.finish()
     print(format_table(list(writer.summary["runs"].items())), end="")
+    for controller, run in writer.summary["runs"].items():
+        print(f"{controller}: {run['verdict']} ({run['verdict_reason']})")
     print(f"wrote {writer.out}/summary.json")
     for controller, failure in failures:
         print(f"safeadmit: error: {controller} run failed: {failure}", file=sys.stderr)
@@ -269,7 +271,7 @@ def _sweep(args):
 
 
 def _verify(args):
-    """Run the campaign and print its table; 0 when no run violated or failed, 1 otherwise."""
+    """Run the campaign and print its table; 0 when every run was safe, 1 otherwise."""
     import contextlib
 
     from safeadmit_drake import sweep_workers, verify
@@ -323,7 +325,7 @@ def _verify(args):
             f"(replayed {case['replayed']:.6g}): {case['command']}"
         )
     print(f"{outcome.computed} new runs in {outcome.elapsed_s:.1f} s; wrote {outcome.report_path}")
-    failed = any(item.violations or item.failed for item in outcome.evidence)
+    failed = any(item.violations or item.failed or item.inconclusive for item in outcome.evidence)
     return 1 if failed else 0
 
 

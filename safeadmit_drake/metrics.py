@@ -33,8 +33,13 @@ maximum is the profile's own over ``[0, T]``
 (``control_total_variation_logged``: the same over the resampled series,
 which aliases a control that chatters faster than ``log_period``).
 
+**Verdict.** ``verdict`` (``safe``, ``unsafe`` or ``inconclusive``), ``verdict_error_bound``
+(the error bound of max h it rests on), ``verdict_basis``, ``verdict_reason`` and
+``verdict_check`` (the check run, when there was one): :mod:`safeadmit_drake.verdict`.
+
 A run that failed, or any of whose figures is not finite, is reported with
-``status: failed`` and the reason, and its figures null: never as numbers.
+``status: failed`` and the reason, its figures null, never as numbers, and the
+verdict ``inconclusive``.
 """
 
 import math
@@ -43,6 +48,7 @@ import numpy as np
 
 from safeadmit_drake.input_timing import peak_force
 from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.verdict import failed_run
 
 SCALAR_METRICS = (
     "max_constraint_value",
@@ -62,6 +68,9 @@ SCALAR_METRICS = (
     "realtime_factor",
 )
 """The scalar figures of a run's summary that tables and sweeps report."""
+
+VERDICT_COLUMNS = ("verdict", "verdict_error_bound")
+"""The verdict's cells of a sweep's or a campaign's row."""
 
 PEAK_SUBDIVISIONS = 8
 """Sub-intervals per simulator step at which the Hermite interpolant of ξ is evaluated."""
@@ -170,8 +179,10 @@ def reference_tolerance(scenario, reference_velocity):
 
 def summarize(result, scenario):
     """The per-controller entry of ``summary.json`` for one :class:`SimulationResult`."""
+    verdict = result.verdict or failed_run()
     common = {
         "status": "completed",
+        **verdict.to_dict(),
         "mode_switches": len(result.switch_events),
         "switch_events": [event.to_dict() for event in result.switch_events],
         "sim_time_s": result.sim_time_s,
@@ -190,10 +201,22 @@ def summarize(result, scenario):
 
 
 def _failed(common, reason, time, field):
-    """A failed run's entry: the reason, and every figure null."""
+    """A failed run's entry: the reason, every figure null, and the verdict ``inconclusive``."""
     nulls = {name: None for name in SCALAR_METRICS if name not in common}
-    return {**nulls, **common, "status": "failed", "failure": reason, "failure_time": time,
-            "failure_field": field}
+    return {**nulls, **common, **failed_run().to_dict(), "status": "failed", "failure": reason,
+            "failure_time": time, "failure_field": field}
+
+
+def max_constraint(result, scenario):
+    """``(max_constraint_value, its time, the Hermite points' positions)`` of a completed run."""
+    xi_d = np.asarray(scenario.desired_position, dtype=float)
+    m = xi_d.size
+    b = scenario.bound
+    bound = BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase)
+    E = result.step_signals["task_state"]
+    times, dense = hermite_positions(result.step_time, E[:, :m] + xi_d, E[:, m : 2 * m])
+    value, when = _peak(times, dense, bound)
+    return value, when, dense
 
 
 def _figures(result, scenario):
@@ -204,10 +227,8 @@ def _figures(result, scenario):
     b = scenario.bound
     bound = BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase)
     E = signals["task_state"]
-    xi, xi_dot = E[:, :m] + xi_d, E[:, m : 2 * m]
     tau = signals["actuation"]
-    times, dense = hermite_positions(t, xi, xi_dot)
-    value, when = _peak(times, dense, bound)
+    value, when, dense = max_constraint(result, scenario)
     summary = {
         "max_constraint_value": value,
         "max_constraint_time": when,

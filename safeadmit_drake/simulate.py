@@ -19,8 +19,10 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
+from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.input_timing import input_schedule
-from safeadmit_drake.metrics import witness_window
+from safeadmit_drake.metrics import max_constraint, witness_window
+from safeadmit_drake.verdict import assess, failed_run
 from safeadmit_drake.witness_steps import WitnessStepControl
 
 DRAKE_ASSERTION = "Failure at "
@@ -62,6 +64,7 @@ class SimulationResult:
     figures of the run (orientation drift, limit margins, force estimation),
     merged into its summary. ``num_derivative_evaluations`` counts the
     integrator's evaluations of the diagram's time derivatives.
+    ``verdict`` is its :class:`~safeadmit_drake.verdict.Verdict`.
     """
 
     controller: str
@@ -78,6 +81,7 @@ class SimulationResult:
     failure: RunFailure = None
     task_unit: str = "m"
     num_derivative_evaluations: int = 0
+    verdict: object = None
 
     @property
     def realtime_factor(self):
@@ -106,12 +110,39 @@ def simulate(scenario, controller="proposed", meshcat=None):
     published to it as an animation
     (:func:`safeadmit_drake.visualization.save_static_html` saves it).
 
+    The run's :class:`~safeadmit_drake.verdict.Verdict` is in
+    ``result.verdict``; when its max h lies within the error bound of the
+    run's settings, or those settings are outside the envelope where one run
+    bounds its error, a check run at tighter settings decides it
+    (:func:`~safeadmit_drake.verdict.assess`).
+
     Raises
     ------
     ScenarioError
         From the design, before anything is simulated. A run that fails
         after it started returns with ``failure`` set instead.
     """
+    result = _simulate_once(scenario, controller, meshcat)
+    value = max_constraint(result, scenario)[0] if result.failure is None else math.nan
+    if not math.isfinite(value):
+        result.verdict = failed_run()
+        return result
+
+    def rerun(check):
+        try:
+            checked = _simulate_once(check, controller)
+        except ScenarioError as error:  # the check run's steps exceed max_steps
+            return None, error, 0, 0.0
+        figure = max_constraint(checked, check)[0] if checked.failure is None else math.nan
+        failure = checked.failure or (None if math.isfinite(figure) else f"max h is {figure}")
+        return (None if failure else figure), failure, checked.num_steps, checked.wall_time_s
+
+    result.verdict = assess(scenario, value, rerun, result.task_unit)
+    return result
+
+
+def _simulate_once(scenario, controller, meshcat=None):
+    """One run of ``scenario`` at its own settings, without a verdict (see :func:`simulate`)."""
     diagram, handles = build_diagram(scenario, controller, meshcat=meshcat)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)

@@ -38,7 +38,7 @@ import pathlib
 import yaml
 
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.metrics import SCALAR_METRICS
+from safeadmit_drake.metrics import SCALAR_METRICS, VERDICT_COLUMNS
 from safeadmit_drake.scenarios import dump_scenario, load_scenario
 from safeadmit_drake.sweep_table import (
     CSV_NAME,
@@ -301,7 +301,8 @@ def run_point(point):
     -------
     dict
         :meth:`SweepPoint.identity_row` and ``error``. For a completed run
-        ``error`` is ``""`` and the row also has the :data:`METRIC_COLUMNS`
+        ``error`` is ``""`` and the row also has the :data:`METRIC_COLUMNS`,
+        the verdict's columns (``verdict``, ``verdict_error_bound``)
         and ``max_position_i`` for each task axis ``i = 1 … m`` (None for a
         figure the controller does not have). Otherwise the row has no
         metric cells and ``error`` says why: the exception's message,
@@ -329,6 +330,7 @@ def run_point(point):
     if bad:
         return {**row, "error": "metrics not finite numbers: " + ", ".join(bad)}
     row.update({name: _plain_number(value) for name, value in metrics.items()})
+    row.update({name: summary.get(name) for name in VERDICT_COLUMNS})
     row["error"] = ""
     return row
 
@@ -353,7 +355,8 @@ def columns_for(points, axes):
     """The CSV header of a sweep of ``points`` with ``axes`` task axes."""
     parameters = _parameter_paths(points)
     positions = [f"max_position_{i}" for i in range(1, axes + 1)]
-    return ["key", "scenario", "controller", *parameters, *METRIC_COLUMNS, *positions, "error"]
+    return ["key", "scenario", "controller", *parameters, *METRIC_COLUMNS, *VERDICT_COLUMNS, *positions,
+            "error"]
 
 
 def sweep_manifest(points):

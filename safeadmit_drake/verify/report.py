@@ -20,8 +20,12 @@ CONFIDENCE = 0.95
 class ControllerEvidence:
     """One controller's Monte Carlo counts and worst cases in one campaign.
 
-    A failed run (the simulation stopped, or a figure is not finite) counts
-    as a violation in both bounds: it is no evidence of safety.
+    A violation is a run whose verdict is ``unsafe``
+    (:mod:`safeadmit_drake.verdict`); ``inconclusive`` counts the completed
+    runs whose verdict is neither (a row without one, from an older
+    campaign, among them). A failed run (the simulation stopped, or a figure
+    is not finite) and an inconclusive one count as violations in both
+    bounds: neither is evidence of safety.
     ``reference_violations`` crossed the shrunken bound beyond their tolerance;
     ``reference_confirmed`` did so again when run 100 times finer (or that
     run is missing or failed), and only these count in the bound.
@@ -31,6 +35,7 @@ class ControllerEvidence:
     runs: int
     failed: int
     violations: int
+    inconclusive: int
     reference_violations: int
     reference_confirmed: int
     reference_runs: int
@@ -45,14 +50,17 @@ class ControllerEvidence:
     @property
     def upper_bound(self):
         return (
-            clopper_pearson_upper(self.violations + self.failed, self.runs, CONFIDENCE) if self.runs else None
+            clopper_pearson_upper(self.violations + self.failed + self.inconclusive, self.runs, CONFIDENCE)
+            if self.runs
+            else None
         )
 
     @property
     def reference_upper_bound(self):
         if not self.reference_runs:
             return None
-        return clopper_pearson_upper(self.reference_confirmed + self.failed, self.reference_runs, CONFIDENCE)
+        count = self.reference_confirmed + self.failed + self.inconclusive
+        return clopper_pearson_upper(count, self.reference_runs, CONFIDENCE)
 
 
 def failure_kind(error):
@@ -72,6 +80,7 @@ def evidence(controller, rows, refined=None, guaranteed=True):
     refined = refined or {}
     completed = [row for row in rows if not row.get("error")]
     h = [cell_number(row.get("max_constraint_value")) for row in completed]
+    verdicts = [row.get("verdict") for row in completed]
     with_reference = [
         row
         for row in completed
@@ -93,7 +102,8 @@ def evidence(controller, rows, refined=None, guaranteed=True):
         controller=controller,
         runs=len(rows),
         failed=len(rows) - len(completed),
-        violations=sum(value > 0 for value in h),
+        violations=verdicts.count("unsafe"),
+        inconclusive=sum(verdict not in ("safe", "unsafe") for verdict in verdicts),
         reference_violations=sum(value > 0 for value in excess),
         reference_confirmed=sum(
             crosses_beyond_tolerance(row)
@@ -127,11 +137,12 @@ def _percent(value):
 def evidence_table(items):
     """The Markdown table of a campaign's :class:`ControllerEvidence`, one row per controller."""
     header = (
-        "| controller | runs | failed | actual violations | 95 % bound | reference violations | 95 % bound "
+        "| controller | runs | failed | inconclusive | actual violations | 95 % bound | reference violations "
+        "| 95 % bound "
         "| worst max h (MC) | worst max h (search, evals) | worst max h_ref − tol "
         "| runs with ‖ξ − ξ_r‖∞ > D̄ | worst ‖ξ − ξ_r‖∞ / D̄ | run time |"
     )
-    lines = [header, "|---" * 13 + "|"]
+    lines = [header, "|---" * 14 + "|"]
     for item in items:
         search = item.searches.get("actual")
         searched = f"{_fmt(search['worst'])} ({search['evaluations']})" if search else "–"
@@ -139,7 +150,7 @@ def evidence_table(items):
         if item.reference_runs:
             reference = f"{item.reference_violations} ({item.reference_confirmed} stand)"
         lines.append(
-            f"| {item.controller} | {item.runs} | {item.failed} | {item.violations} "
+            f"| {item.controller} | {item.runs} | {item.failed} | {item.inconclusive} | {item.violations} "
             f"| {_percent(item.upper_bound)} "
             f"| {reference} | {_percent(item.reference_upper_bound)} | {_fmt(item.worst)} | {searched} "
             f"| {_fmt(item.worst_reference_excess)} "
@@ -248,12 +259,14 @@ def write_report(path, heading, items, worst_cases, notes, paired="", paired_swi
     """
     lines = [f"# {heading}", "", evidence_table(items), ""]
     lines += [
-        "Violations: max h > 0 (the arm leaves the box); reference violations: max h_ref, against the",
+        "Violations: runs whose verdict is unsafe, max h > 0 (the arm leaves the box) beyond the error",
+        "bound of the figure; inconclusive: runs whose max h lies within its error bound of 0, or whose",
+        "check run disagrees (README, the verdict). Reference violations: max h_ref, against the",
         "shrunken bound k_c − D̄, beyond the run's numerical tolerance (witness isolation window × the",
         "reference's largest speed). A crossing stands unless the same sample, run with 100 times finer",
         "accuracies, stays inside (the smallest 20 crossings per call are run so); only those that",
         "stand count in the reference bound. The 95 % bounds are one-sided Clopper–Pearson; a failed",
-        "run counts as a violation in them.",
+        "or inconclusive run counts as a violation in them.",
         "",
         "## Worst cases",
         "",

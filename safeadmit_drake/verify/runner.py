@@ -28,6 +28,7 @@ import pathlib
 
 import numpy as np
 
+from safeadmit_drake.metrics import VERDICT_COLUMNS
 from safeadmit_drake.results_folder import atomic_write_text
 from safeadmit_drake.scenarios import dump_scenario
 from safeadmit_drake.sweep import METRIC_COLUMNS, SweepPoint, run_point
@@ -122,7 +123,7 @@ def columns(axes):
     """The CSV header of a campaign with ``axes`` task axes."""
     positions = [f"max_position_{i}" for i in range(1, axes + 1)]
     identity = ["key", "scenario", "controller", "campaign", "phase", "sample", "sample_file", "theta"]
-    return [*identity, *METRIC_COLUMNS, *positions, "error"]
+    return [*identity, *METRIC_COLUMNS, *VERDICT_COLUMNS, *positions, "error"]
 
 
 def manifest_differences(recorded, wanted):
@@ -262,7 +263,7 @@ class Runner:
                         self.folder.append(row)
                         self.computed += 1
                         done += 1
-                        violations += cell_number(row.get("max_constraint_value"), -math.inf) > 0
+                        violations += row.get("verdict") == "unsafe"
                         if self.progress:
                             self.progress(done, len(pending), violations, label)
                 finally:

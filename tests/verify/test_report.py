@@ -18,6 +18,7 @@ def row(sample, h, h_ref=None, tolerance=1e-5, error="", deviation=0.01, envelop
             max_tracking_deviation=str(deviation),
             reference_envelope=str(envelope),
             wall_time_s="0.5",
+            verdict="unsafe" if h > 0 else "safe",  # each h here is 4e-3 m or more from 0
         )
     return cells
 
@@ -57,7 +58,7 @@ def test_a_crossing_without_its_confirmation_counts_as_confirmed():
 
 def test_the_table_shows_each_count():
     table = evidence_table([evidence("proposed", ROWS, {})])
-    assert "| proposed | 6 | 1 | 1 |" in table
+    assert "| proposed | 6 | 1 | 0 | 1 |" in table  # runs, failed, inconclusive, violations
     assert "2 (2 stand)" in table
 
 
