@@ -6,12 +6,20 @@ a traceback, a hang or a non-finite figure reported as a result. Each case
 is bounded in time: short horizons, and at most :data:`STEP_BUDGET` steps.
 The cases the search found are kept as regular tests in :data:`FOUND`.
 
+Two families look for a wrong verdict (:mod:`safeadmit_drake.verdict`):
+**impacts**, short pushes against a reference run at 1 ms steps, whose
+verdict must be the same; and **integrator settings**, random schemes,
+accuracies and step limits, never ``safe`` where a reference run finds the
+scenario unsafe (nor ``unsafe`` where it finds it safe).
+
 ``SAFEADMIT_FUZZ_EXAMPLES`` sets the number of generated cases (default 60,
-drawn deterministically so that CI is reproducible);
-``SAFEADMIT_FUZZ_RANDOM=1`` draws them afresh.
+drawn deterministically so that CI is reproducible), ``SAFEADMIT_FUZZ_IMPACTS``
+and ``SAFEADMIT_FUZZ_SETTINGS`` those of the two verdict families (default 12
+each); ``SAFEADMIT_FUZZ_RANDOM=1`` draws them afresh.
 """
 
 import contextlib
+import functools
 import io
 import json
 import math
@@ -19,15 +27,19 @@ import os
 import re
 import time
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from safeadmit_drake.cli import main
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.metrics import SCALAR_METRICS
+from safeadmit_drake.metrics import SCALAR_METRICS, summarize
 from safeadmit_drake.scenario_domains import FIELD_DOMAINS, numeric_paths
-from safeadmit_drake.scenarios import Scenario, field_type, scenario_names
+from safeadmit_drake.scenarios import Scenario, field_type, load_scenario, scenario_names
+from safeadmit_drake.simulate import simulate
+from safeadmit_drake.validation import INTEGRATION_SCHEMES
+from safeadmit_drake.verdict import judge
 
 STEP_BUDGET = 4000
 """``max_steps`` of every generated run, so that none takes more than a few seconds."""
@@ -36,6 +48,8 @@ CASE_TIME_LIMIT = 60.0
 """Wall seconds any one case may take."""
 
 EXAMPLES = int(os.environ.get("SAFEADMIT_FUZZ_EXAMPLES", "60"))
+IMPACT_EXAMPLES = int(os.environ.get("SAFEADMIT_FUZZ_IMPACTS", "12"))
+SETTINGS_EXAMPLES = int(os.environ.get("SAFEADMIT_FUZZ_SETTINGS", "12"))
 RANDOM = os.environ.get("SAFEADMIT_FUZZ_RANDOM") == "1"
 
 DOMAINS = {path: own or FIELD_DOMAINS.get(path) for path, own in numeric_paths(Scenario)}
@@ -259,3 +273,98 @@ FOUND = [
 @pytest.mark.parametrize("argv", FOUND)
 def test_cases_the_search_found(argv, tmp_path):
     assert check_run(argv, tmp_path / "out") == 2
+
+
+def _verdict_settings(examples):
+    return settings(FUZZ, max_examples=examples)
+
+
+def _summary(overrides, duration):
+    scenario = load_scenario("paper-tracking", overrides=overrides, duration=duration)
+    return summarize(simulate(scenario), scenario)
+
+
+FORCE_BOUND = 2.0
+"""``proposed.force_bound`` of paper-tracking (N, both axes)."""
+
+
+def impact(seed):
+    """A push of 1 to 20 ms, up to 100 f̄, on one axis or both, and a short horizon after it.
+
+    Drawn uniformly from ``seed`` (Hypothesis draws the seeds; its own draws
+    favour the smallest values). Its shape is a table's triangle, a raised
+    cosine or a plateau between flanks of a tenth of its length. Half the
+    pushes are strong ones, 10 to 20 ms at 50 to 100 f̄ toward the near walls
+    (ξ_d is 0.15 m from them), after some of which the arm leaves its box.
+    """
+    rng = np.random.default_rng(seed)
+    strong = bool(rng.integers(2))
+    start = rng.uniform(0.05, 0.2)
+    length = rng.uniform(0.01, 0.02) if strong else rng.uniform(0.001, 0.02)
+    peak = [0.0, 0.0]
+    for axis in [[0], [1], [0, 1]][rng.integers(3)]:
+        factor = rng.uniform(50.0, 100.0) if strong else rng.uniform(1.0, 100.0)
+        peak[axis] = float(factor * FORCE_BOUND * (1.0 if strong else rng.choice([-1.0, 1.0])))
+    shape = ["triangle", "cosine", "plateau"][rng.integers(3)]
+    if shape == "triangle":
+        times = [0.0, start, start + length / 2, start + length, start + 1.0]
+        values = [[0, 0], [0, 0], peak, [0, 0], [0, 0]]
+        overrides = ["force.profile=table", f"force.times={times}", f"force.values={values}"]
+    else:
+        flank = length / 2 if shape == "cosine" else length / 10
+        bump = [start + length / 2, flank, length - 2 * flank, *peak]
+        overrides = ["force.profile=bumps", f"force.bumps={[bump]}"]
+    law = ["hysteresis", "off"][rng.integers(2)]
+    return [*overrides, f"proposed.switching_law={law}"], start + 0.4  # the arm's peak comes 0.23 s after
+
+
+@_verdict_settings(IMPACT_EXAMPLES)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_an_impact_gets_the_verdict_of_a_1_ms_step_run(seed):
+    overrides, duration = impact(seed)
+    default = _summary(overrides, duration)
+    reference = _summary([*overrides, "simulator.max_step_size=0.001"], duration)
+    assert default["status"] == reference["status"], (overrides, default.get("failure"))
+    assert default["verdict"] == reference["verdict"], (overrides, default["verdict_reason"])
+    if default["status"] == "completed":
+        # Each run is RK3 at accuracy 1e-3, whose max h is within 1e-3 m of the converged one.
+        assert default["max_constraint_value"] == pytest.approx(reference["max_constraint_value"], abs=2e-3)
+    event(f"{default['status']}: verdict {default['verdict']} ({default['verdict_basis']})")
+    event(f"max h {'above' if (default['max_constraint_value'] or 0) > -0.01 else 'below'} -0.01 m")
+
+
+SETTINGS_PEAKS = (2.35, 2.44, 2.5)
+"""Peaks (N) of a push beyond f̄ with the switching law off: max h −0.0057, near 0, +0.0029 m."""
+
+
+@functools.lru_cache
+def _reference(peak):
+    """``(max h, verdict)`` of the push at RK3, accuracy 1e-6, steps ≤ 10 ms: max h within 1e-6 m."""
+    overrides = [*_push(peak), "simulator.accuracy=1e-6", "simulator.max_step_size=0.01"]
+    summary = _summary(overrides, 3.0)
+    return summary["max_constraint_value"], judge(summary["max_constraint_value"], 1e-6)
+
+
+def _push(peak):
+    return ["force.profile=bumps", f"force.bumps=[[1.6,0.3,1.0,{peak},0.0]]", "proposed.switching_law=off"]
+
+
+@_verdict_settings(SETTINGS_EXAMPLES)
+@given(
+    peak=st.sampled_from(SETTINGS_PEAKS),
+    scheme=st.sampled_from(INTEGRATION_SCHEMES),
+    accuracy=st.floats(-5.0, 0.0).map(lambda exponent: 10.0**exponent),
+    max_step=st.floats(math.log10(2e-3), 1.0).map(lambda exponent: 10.0**exponent),
+    error_control=st.booleans(),
+)
+def test_integrator_settings_never_give_the_wrong_verdict(peak, scheme, accuracy, max_step, error_control):
+    settings_ = [
+        f"simulator.integration_scheme={scheme}",
+        f"simulator.accuracy={accuracy!r}",
+        f"simulator.max_step_size={max_step!r}",
+        f"simulator.use_error_control={str(error_control).lower()}",
+    ]
+    summary = _summary([*_push(peak), *settings_], 3.0)
+    _, truth = _reference(peak)
+    assert summary["verdict"] in (truth, "inconclusive"), (settings_, peak, summary["verdict_reason"])
+    event(f"reference {truth}: verdict {summary['verdict']} ({summary['verdict_basis']})")
