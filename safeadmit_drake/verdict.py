@@ -5,16 +5,17 @@ is ``safe`` when ``max h + e < 0``, ``unsafe`` when ``max h − e > 0``, and
 ``inconclusive`` otherwise, ``e`` the error bound of the figure the
 verdict rests on:
 
-- **One run** (:func:`is_trusted`): an error-controlled run of a scheme of
-  order three or more (:data:`TRUSTED_SCHEMES`) at an integrator and a
-  witness accuracy ``a ≤`` :data:`TRUSTED_ACCURACY` has ``e = a ×``
-  :data:`ERROR_PER_ACCURACY`. On the evidence runs its max h is within
-  ``0.006 a`` to ``0.1 a`` of a run at accuracy 1e-7 (docs/architecture.md),
-  so the bound has a factor of ten or more to spare. ``paper-tracking``
-  (max h −0.0141 m, ``e`` = 1e-3 m) needs no more.
+- **One run** (:func:`is_trusted`): an error-controlled run of
+  :data:`TRUSTED_SCHEMES` at an integrator and a witness accuracy
+  ``a ≤`` :data:`TRUSTED_ACCURACY` has ``e = a ×`` :data:`ERROR_PER_ACCURACY`.
+  On the evidence runs (a push beyond f̄, a 5 ms push of 1000 N, 16 s of
+  ``paper-tracking``; accuracies 1e-2 and 1e-3, steps up to 0.1 s and 10 s)
+  its max h is within ``0.055 a`` of a run at accuracy 1e-7, so the bound
+  has a factor of nine to spare (docs/architecture.md). ``paper-tracking``
+  (max h −0.0141 m, ``e`` = 5e-4 m) needs no more.
 - **A check run** otherwise: when the margin is within ``e``, and for every
-  other setting (fixed steps, a first- or second-order scheme, an
-  accuracy above 1e-2), the same scenario is run again at settings in that
+  other setting (fixed steps, another scheme, an accuracy above 1e-2),
+  the same scenario is run again at settings in that
   envelope, tighter (:func:`check_scenario`): the same scheme where it is
   trusted, else ``runge_kutta3``, error-controlled, at a tenth of the
   accuracies (at most :data:`CHECK_ACCURACY` and 1e-3 for the witnesses),
@@ -34,13 +35,15 @@ from pydrake.systems.analysis import SimulatorConfig
 
 VERDICTS = ("safe", "unsafe", "inconclusive")
 
-TRUSTED_SCHEMES = ("runge_kutta3", "runge_kutta5", "bogacki_shampine3", "radau3")
-"""Error-controlled schemes of order three or more, whose max h is within their accuracy (× 1 m)."""
+TRUSTED_SCHEMES = ("runge_kutta3", "radau3")
+"""Error-controlled schemes whose max h is within ``0.055 ×`` their accuracy (× 1 m) on the evidence
+runs. Left out: ``runge_kutta5`` (0.19 a: its long steps leave the peak between two step ends to
+the interpolant) and ``bogacki_shampine3`` (0.13 a); their runs are checked."""
 
 TRUSTED_ACCURACY = 1e-2
 """The largest integrator and witness accuracy at which one run's verdict stands alone."""
 
-ERROR_PER_ACCURACY = 1.0
+ERROR_PER_ACCURACY = 0.5
 """The error bound of a trusted run's max h per unit of its accuracy (m, or rad for an angle)."""
 
 CHECK_REFINEMENT = 0.1

@@ -39,7 +39,7 @@ from safeadmit_drake.scenario_domains import FIELD_DOMAINS, numeric_paths
 from safeadmit_drake.scenarios import Scenario, field_type, load_scenario, scenario_names
 from safeadmit_drake.simulate import simulate
 from safeadmit_drake.validation import INTEGRATION_SCHEMES
-from safeadmit_drake.verdict import judge
+from safeadmit_drake.verdict import TRUSTED_SCHEMES, judge
 
 STEP_BUDGET = 4000
 """``max_steps`` of every generated run, so that none takes more than a few seconds."""
@@ -327,8 +327,8 @@ def test_an_impact_gets_the_verdict_of_a_1_ms_step_run(seed):
     assert default["status"] == reference["status"], (overrides, default.get("failure"))
     assert default["verdict"] == reference["verdict"], (overrides, default["verdict_reason"])
     if default["status"] == "completed":
-        # Each run is RK3 at accuracy 1e-3, whose max h is within 1e-3 m of the converged one.
-        assert default["max_constraint_value"] == pytest.approx(reference["max_constraint_value"], abs=2e-3)
+        # Each run is RK3 at accuracy 1e-3, whose max h is within 5e-4 m of the converged one.
+        assert default["max_constraint_value"] == pytest.approx(reference["max_constraint_value"], abs=1e-3)
     event(f"{default['status']}: verdict {default['verdict']} ({default['verdict_basis']})")
     event(f"max h {'above' if (default['max_constraint_value'] or 0) > -0.01 else 'below'} -0.01 m")
 
@@ -352,12 +352,13 @@ def _push(peak):
 @_verdict_settings(SETTINGS_EXAMPLES)
 @given(
     peak=st.sampled_from(SETTINGS_PEAKS),
-    scheme=st.sampled_from(INTEGRATION_SCHEMES),
+    scheme=st.one_of(st.sampled_from(TRUSTED_SCHEMES), st.sampled_from(INTEGRATION_SCHEMES)),
     accuracy=st.floats(-5.0, 0.0).map(lambda exponent: 10.0**exponent),
     max_step=st.floats(math.log10(2e-3), 1.0).map(lambda exponent: 10.0**exponent),
-    error_control=st.booleans(),
+    error_control=st.sampled_from([True, True, False]),
 )
 def test_integrator_settings_never_give_the_wrong_verdict(peak, scheme, accuracy, max_step, error_control):
+    # Half the schemes drawn are those one run may stand on, so that both kinds of verdict are tried.
     settings_ = [
         f"simulator.integration_scheme={scheme}",
         f"simulator.accuracy={accuracy!r}",

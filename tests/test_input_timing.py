@@ -32,7 +32,7 @@ def test_a_short_push_is_seen_with_default_steps_as_with_1_ms_steps():
     for knot in (1.0, 1.005, 1.01):
         assert np.any(result.step_time == knot)  # each knot ends a step
     assert fine["max_constraint_value"] > 0.1  # the push throws the arm out of its box
-    # Both at accuracy 1e-3, whose error bound on max h is 1e-3 m (docs/architecture.md, the verdict).
+    # Both RK3 at accuracy 1e-3, whose max h error bound is 5e-4 m each (verdict.ERROR_PER_ACCURACY).
     assert default["max_constraint_value"] == pytest.approx(fine["max_constraint_value"], abs=1e-3)
     assert default["max_force_over_bound"] == 1000.0 - 2.0  # the profile's peak, whatever the steps
 

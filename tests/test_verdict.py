@@ -40,6 +40,7 @@ def test_judge_reads_the_interval():
     [
         ([], True),
         (["simulator.integration_scheme=radau3"], True),
+        (["simulator.integration_scheme=runge_kutta5"], False),
         (["simulator.accuracy=0.1"], False),
         (["witness_accuracy=0.1"], False),
         (["witness_accuracy=null", "simulator.accuracy=0.02"], False),
@@ -75,7 +76,7 @@ def _never(check):
 
 def test_a_margin_beyond_the_accuracy_needs_one_run():
     verdict = assess(_scenario(), -0.014, _never)
-    assert (verdict.verdict, verdict.error_bound, verdict.basis) == ("safe", 1e-3, "one run")
+    assert (verdict.verdict, verdict.error_bound, verdict.basis) == ("safe", 5e-4, "one run")
 
 
 def test_a_margin_within_the_accuracy_is_checked():
@@ -88,7 +89,7 @@ def test_a_margin_within_the_accuracy_is_checked():
     verdict = assess(_scenario(), -0.0004, rerun)
     assert calls == [1e-4]
     assert verdict.basis == "check run"
-    assert verdict.error_bound == pytest.approx(2e-4)  # the two runs' difference, above 1e-4 × 1 m
+    assert verdict.error_bound == pytest.approx(2e-4)  # the two runs' difference, above 1e-4 × 0.5 m
     assert verdict.verdict == "safe"
     assert verdict.check["max_constraint_value"] == -0.0006
 
@@ -125,8 +126,8 @@ def test_loose_integrator_settings_never_call_an_unsafe_run_safe(settings):
     assert summary["verdict"] in ("unsafe", "inconclusive")
     assert summary["verdict_basis"] == "check run"
     check = summary["verdict_check"]["max_constraint_value"]
-    # The check run is RK3 at accuracy 1e-4, its max h within 1e-4 m of the truth (its bound).
-    assert check == pytest.approx(TRUE_MAX_H, abs=1e-4)
+    # The check run is RK3 at accuracy 1e-4, its max h within 5e-5 m of the truth (its bound).
+    assert check == pytest.approx(TRUE_MAX_H, abs=5e-5)
 
 
 def test_the_verdict_is_in_the_summary_and_printed(tmp_path, capsys):
@@ -134,8 +135,8 @@ def test_the_verdict_is_in_the_summary_and_printed(tmp_path, capsys):
     argv = ["run", "paper-tracking", "--duration", "3", *sum((["--set", item] for item in BUMP), [])]
     assert main([*argv, "--out", str(out)]) == 0
     run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
-    assert run["verdict"] == "unsafe" and run["verdict_error_bound"] == 1e-3
-    assert run["max_constraint_value"] == pytest.approx(TRUE_MAX_H, abs=1e-3)
+    assert run["verdict"] == "unsafe" and run["verdict_error_bound"] == 5e-4
+    assert run["max_constraint_value"] == pytest.approx(TRUE_MAX_H, abs=5e-4)  # its bound
     assert "proposed: unsafe (max h = " in capsys.readouterr().out
 
 
