@@ -19,7 +19,10 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import EventStatus
 
 from safeadmit_drake.diagrams import build_diagram
-from safeadmit_drake.metrics import witness_window
+from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.input_timing import input_schedule
+from safeadmit_drake.metrics import max_constraint, witness_window
+from safeadmit_drake.verdict import assess, failed_run
 from safeadmit_drake.witness_steps import WitnessStepControl
 
 DRAKE_ASSERTION = "Failure at "
@@ -61,6 +64,7 @@ class SimulationResult:
     figures of the run (orientation drift, limit margins, force estimation),
     merged into its summary. ``num_derivative_evaluations`` counts the
     integrator's evaluations of the diagram's time derivatives.
+    ``verdict`` is its :class:`~safeadmit_drake.verdict.Verdict`.
     """
 
     controller: str
@@ -77,6 +81,7 @@ class SimulationResult:
     failure: RunFailure = None
     task_unit: str = "m"
     num_derivative_evaluations: int = 0
+    verdict: object = None
 
     @property
     def realtime_factor(self):
@@ -96,10 +101,20 @@ def simulate(scenario, controller="proposed", meshcat=None):
     ``0.01 × accuracy`` seconds, is ``scenario.witness_accuracy``, or the
     integrator's accuracy when that is null. Between steps a
     :class:`~safeadmit_drake.witness_steps.WitnessStepControl` sizes the
-    integrator's steps around the reference's witness crossings. With a
+    integrator's steps around the reference's witness crossings. The run
+    is advanced through the stretches of
+    :func:`~safeadmit_drake.input_timing.input_schedule`, so that a step
+    ends at every break of the inputs, each stretch's steps capped as its
+    inputs need (in fixed-step mode the step stays the scenario's). With a
     ``meshcat``, the arm and its safe box are drawn in it while the run goes, and the run is
     published to it as an animation
     (:func:`safeadmit_drake.visualization.save_static_html` saves it).
+
+    The run's :class:`~safeadmit_drake.verdict.Verdict` is in
+    ``result.verdict``; when its max h lies within the error bound of the
+    run's settings, or those settings are outside the envelope where one run
+    bounds its error, a check run at tighter settings decides it
+    (:func:`~safeadmit_drake.verdict.assess`).
 
     Raises
     ------
@@ -107,6 +122,27 @@ def simulate(scenario, controller="proposed", meshcat=None):
         From the design, before anything is simulated. A run that fails
         after it started returns with ``failure`` set instead.
     """
+    result = _simulate_once(scenario, controller, meshcat)
+    value = max_constraint(result, scenario)[0] if result.failure is None else math.nan
+    if not math.isfinite(value):
+        result.verdict = failed_run()
+        return result
+
+    def rerun(check):
+        try:
+            checked = _simulate_once(check, controller)
+        except ScenarioError as error:  # the check run's steps exceed max_steps
+            return None, error, 0, 0.0
+        figure = max_constraint(checked, check)[0] if checked.failure is None else math.nan
+        failure = checked.failure or (None if math.isfinite(figure) else f"max h is {figure}")
+        return (None if failure else figure), failure, checked.num_steps, checked.wall_time_s
+
+    result.verdict = assess(scenario, value, rerun, result.task_unit)
+    return result
+
+
+def _simulate_once(scenario, controller, meshcat=None):
+    """One run of ``scenario`` at its own settings, without a verdict (see :func:`simulate`)."""
     diagram, handles = build_diagram(scenario, controller, meshcat=meshcat)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
@@ -122,7 +158,11 @@ def simulate(scenario, controller="proposed", meshcat=None):
     start = time.perf_counter()
     try:
         simulator.Initialize()
-        simulator.AdvanceTo(scenario.duration)
+        for end, input_limit in input_schedule(scenario):
+            steps.set_input_limit(input_limit)
+            simulator.AdvanceTo(end)
+            if guard.failure is not None:
+                break
     except Exception as error:  # noqa: BLE001 - any failure of a system ends the run as failed
         failure = RunFailure(context.get_time(), f"{type(error).__name__}: {_first_line(error)}")
     except SystemExit as error:

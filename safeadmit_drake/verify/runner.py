@@ -30,6 +30,7 @@ import pathlib
 import numpy as np
 
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.metrics import VERDICT_COLUMNS
 from safeadmit_drake.results_folder import atomic_write_text, own_folder
 from safeadmit_drake.scenarios import applied_settings, dump_scenario
 from safeadmit_drake.sweep import METRIC_COLUMNS, SweepPoint, run_point
@@ -124,7 +125,7 @@ def columns(axes):
     """The CSV header of a campaign with ``axes`` task axes."""
     positions = [f"max_position_{i}" for i in range(1, axes + 1)]
     identity = ["key", "scenario", "controller", "campaign", "phase", "sample", "sample_file", "theta"]
-    return [*identity, *METRIC_COLUMNS, *positions, "error"]
+    return [*identity, *METRIC_COLUMNS, *VERDICT_COLUMNS, *positions, "error"]
 
 
 def manifest_differences(recorded, wanted):
@@ -247,7 +248,7 @@ class Runner:
     progress : callable, optional
         ``(done, total, violations, label)`` after each run of a call to
         :meth:`rows`, new or found in the folder: ``done`` of its ``total``
-        runs are accounted for, ``violations`` of them crossed the box.
+        runs are accounted for, ``violations`` of them judged unsafe.
     """
 
     def __init__(self, folder, executor_factory, workers=1, progress=None):
@@ -274,7 +275,7 @@ class Runner:
 
         def account(row):
             count["done"] += 1
-            count["violations"] += cell_number(row.get("max_constraint_value"), -math.inf) > 0
+            count["violations"] += row.get("verdict") == "unsafe"
             if self.progress:
                 self.progress(count["done"], total, count["violations"], label)
 
