@@ -181,6 +181,8 @@ def _names_a_field(message, argv):
     given = {item.split("=", 1)[0] for item in argv}
     if field in OPTIONS or field in given:
         return True
+    if field.startswith("arm.package_map.") and "safeadmit_drake[" in message:
+        return True  # a named scenario whose model comes with an extra that is not installed here
     try:
         field_type(Scenario(), field)
     except ScenarioError:
