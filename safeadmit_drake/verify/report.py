@@ -214,7 +214,10 @@ def plot_margins(rows_by_controller, path):
     ax.axvline(0.0, color="k", linewidth=1)
     ax.set_xlabel("max h = max_t,i |ξ_i| − k_ci(t)  (m; > 0 leaves the box)")
     ax.set_ylabel("runs")
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=8)
+    else:
+        ax.text(0.5, 0.5, "no completed run", transform=ax.transAxes, ha="center")
     fig.tight_layout()
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)

@@ -98,3 +98,15 @@ def test_paired_comparison_uses_the_samples_both_completed():
     switched = paired_table({"proposed": proposed, "ablf": ablf}, switched_only=True)
     line = next(line for line in switched.splitlines() if line.startswith("| ablf"))
     assert [cell.strip() for cell in line.strip("|").split("|")][1:3] == ["1", "0.2 vs 0.1 (100 %)"]
+
+
+def test_the_margin_plot_of_a_campaign_whose_runs_all_failed_says_so_without_a_warning(tmp_path):
+    import warnings
+
+    from safeadmit_drake.verify.report import plot_margins
+
+    rows = {"proposed": [{"error": "LinAlgError: singular configuration", "max_constraint_value": ""}]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        plot_margins(rows, tmp_path / "margins.png")
+    assert (tmp_path / "margins.png").stat().st_size > 0
