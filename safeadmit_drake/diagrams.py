@@ -32,7 +32,7 @@ from safeadmit_drake.environment import (
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.sampled_arm_diagram import (
     add_sampled_arm_environment,
-    connect_observer,
+    connect_safety_layer,
     sampled_arm_figures,
     validate_control,
 )
@@ -134,9 +134,9 @@ def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat
     builder.Connect(applied.GetOutputPort("spatial_force"), plant.get_applied_spatial_force_input_port())
 
     sampled = scenario.control.sampled
-    observer = None
+    observer = limiter = None
     if sampled:
-        env, observer = add_sampled_arm_environment(builder, scenario, arm, plant, force, q0)
+        env, observer, limiter = add_sampled_arm_environment(builder, scenario, arm, plant, force, q0)
     else:
         env = Environment(
             arm=arm,
@@ -146,7 +146,7 @@ def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat
             initial_positions=q0,
         )
     parts = add_controller(builder, scenario, env)
-    observed = connect_observer(builder, observer, parts)
+    observed = connect_safety_layer(builder, scenario, env, observer, limiter, parts) if sampled else {}
     view = None
     if meshcat is not None:
         view = add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts)

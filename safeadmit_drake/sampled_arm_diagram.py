@@ -8,6 +8,10 @@ actuation replaced by::
                                                  └▶ MomentumObserver ─f̂─▲   │
                                                        ▲ τ ────────────────────┘
 
+With ``safety.enabled`` the held torque passes a :class:`TorqueLimiter` on its way to the
+plant (and the observer reads the limited torque, the one applied), and a
+:class:`SafetyMonitor` checks the command, the joints and the box at every sample.
+
 The controller reads the human's force (``control.force_input: sensor``)
 or the observer's estimate (``observer``); both share the controller's
 model of the arm. Its real-time cost is timed from outside it by an
@@ -22,8 +26,11 @@ from pydrake.systems.primitives import Demultiplexer
 from safeadmit_drake.environment import SampledArmEnvironment
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.hardware_metrics import force_estimate_summary, update_time_summary
+from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.single_link_diagram import TIMED_UPDATE_PERIOD, UpdateTimer
 from safeadmit_drake.systems.momentum_observer import MomentumObserver
+from safeadmit_drake.systems.safety_monitor import SafetyMonitor
+from safeadmit_drake.systems.torque_limiter import TorqueLimiter
 
 FORCE_INPUTS = ("sensor", "observer")
 """The values of ``control.force_input``."""
@@ -38,6 +45,7 @@ def validate_control(scenario, arm):
         Naming the ``control`` field at fault.
     """
     control = scenario.control
+    _validate_safety(scenario, arm)
     if control.force_input not in FORCE_INPUTS:
         raise ScenarioError(
             "control.force_input", f"expected one of {list(FORCE_INPUTS)}, got {control.force_input!r}"
@@ -69,12 +77,30 @@ def validate_control(scenario, arm):
         )
 
 
-def add_sampled_arm_environment(builder, scenario, arm, plant, force, initial_positions):
-    """The :class:`SampledArmEnvironment` of ``plant``, and its observer (None with a sensor).
+def _validate_safety(scenario, arm):
+    safety = scenario.safety
+    if not safety.enabled:
+        return
+    if arm.sampled or not scenario.control.sampled:
+        raise ScenarioError(
+            "safety.enabled", "the safety layer runs with a URDF arm's sampled controller: "
+            "set control.sampled: true"
+        )
+    for name in ("torque_limit", "torque_rate_limit"):
+        values = getattr(safety, name)
+        if len(values) != arm.num_positions:
+            raise ScenarioError(
+                f"safety.{name}", f"expected one value per joint ({arm.num_positions}), got {len(values)}"
+            )
 
-    ``force`` is the scenario's interaction force source. Connect the
-    observer's ``actuation`` input to the controller's torque with
-    :func:`connect_observer` once the controller is added.
+
+def add_sampled_arm_environment(builder, scenario, arm, plant, force, initial_positions):
+    """``(env, observer, limiter)``: the :class:`SampledArmEnvironment` of ``plant`` and its parts.
+
+    ``observer`` is None with a sensor, ``limiter`` (the :class:`TorqueLimiter`, whose
+    input is ``env.actuation``) without ``safety.enabled``. ``force`` is the scenario's
+    interaction force source. Once the controller is added, :func:`connect_safety_layer`
+    feeds the observer and adds the monitor.
     """
     control = scenario.control
     joints = builder.AddNamedSystem(
@@ -90,25 +116,70 @@ def add_sampled_arm_environment(builder, scenario, arm, plant, force, initial_po
         builder.Connect(joints.get_output_port(0), observer.GetInputPort("measured_positions"))
         builder.Connect(joints.get_output_port(1), observer.GetInputPort("measured_velocities"))
         feedback = observer.GetOutputPort("force_estimate")
+    actuation = plant.get_actuation_input_port()
+    limiter = None
+    if scenario.safety.enabled:
+        limiter = _add_torque_limiter(builder, scenario.safety, model, initial_positions, control.period)
+        builder.Connect(limiter.GetOutputPort("actuation"), actuation)
+        actuation = limiter.GetInputPort("commanded_torque")
     env = SampledArmEnvironment(
         arm=arm,
         task_model=model,
         measured_positions=joints.get_output_port(0),
         measured_velocities=joints.get_output_port(1),
         force=feedback,
-        actuation=plant.get_actuation_input_port(),
+        actuation=actuation,
         initial_positions=initial_positions,
         period=control.period,
     )
-    return env, observer
+    return env, observer, limiter
 
 
-def connect_observer(builder, observer, parts):
-    """Feed the controller's held torque to ``observer``; the signals to log besides the controller's."""
-    if observer is None:
-        return {}
-    builder.Connect(parts.logged["actuation"], observer.GetInputPort("actuation"))
-    return {"force_estimate": observer.GetOutputPort("sampled_force_estimate")}
+def _add_torque_limiter(builder, safety, model, initial_positions, period):
+    """The :class:`TorqueLimiter`, starting from the torque that holds the arm at rest at ``q0``."""
+    plant, context = model.plant, model.context
+    plant.SetPositions(context, initial_positions)
+    plant.SetVelocities(context, np.zeros(plant.num_velocities()))
+    holding = -plant.CalcGravityGeneralizedForces(context)
+    limit = np.asarray(safety.torque_limit, dtype=float)
+    return builder.AddNamedSystem(
+        "torque_limiter",
+        TorqueLimiter(limit, safety.torque_rate_limit, period, np.clip(holding, -limit, limit)),
+    )
+
+
+def connect_safety_layer(builder, scenario, env, observer, limiter, parts):
+    """Feed the applied torque to ``observer`` and add the :class:`SafetyMonitor`; the signals to log.
+
+    Besides the controller's: ``force_estimate`` with an observer; with the safety layer,
+    ``actuation`` becomes the limited torque, the controller's is ``commanded_torque``.
+    """
+    logged = {}
+    applied = parts.logged["actuation"]
+    if limiter is not None:
+        applied = limiter.GetOutputPort("actuation")
+        logged = {"actuation": applied, "commanded_torque": parts.logged["actuation"]}
+        safety, b = scenario.safety, scenario.bound
+        monitor = builder.AddNamedSystem(
+            "safety_monitor",
+            SafetyMonitor(
+                safety.torque_limit,
+                safety.torque_fault_ratio,
+                env.arm.position_limits,
+                safety.joint_margin,
+                BoxBound.from_lists(b.offset, b.amplitude, b.frequency, b.phase),
+                scenario.desired_position,
+                safety.box_margin,
+                env.period,
+            ),
+        )
+        builder.Connect(parts.logged["actuation"], monitor.GetInputPort("commanded_torque"))
+        builder.Connect(env.measured_positions, monitor.GetInputPort("measured_positions"))
+        builder.Connect(parts.logged["task_state"], monitor.GetInputPort("task_state"))
+    if observer is not None:
+        builder.Connect(applied, observer.GetInputPort("actuation"))
+        logged["force_estimate"] = observer.GetOutputPort("sampled_force_estimate")
+    return logged
 
 
 def sampled_arm_figures(parts, period, observed):

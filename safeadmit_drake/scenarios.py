@@ -16,7 +16,15 @@ from pydrake.systems.analysis import SimulatorConfig
 from safeadmit_drake.arms.config import ArmConfig, UrdfArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenario_domains import check_scenario, field_hints
+from safeadmit_drake.laws.safety_limits import FR3_TORQUE_LIMIT, FR3_TORQUE_RATE_LIMIT
+from safeadmit_drake.scenario_domains import (
+    Domain,
+    bounded,
+    check_scenario,
+    field_hints,
+    nonnegative,
+    positive,
+)
 
 
 @dataclasses.dataclass
@@ -124,6 +132,27 @@ class ControlConfig:
 
 
 @dataclasses.dataclass
+class SafetyConfig:
+    """The safety layer of a sampled arm (``control.sampled``), as a robot's driver runs it.
+
+    With ``enabled: true`` the controller's torque passes a limiter of
+    ``torque_limit`` (N m) and ``torque_rate_limit`` (N m/s) per joint (by default the
+    Franka Research 3's published limits, :mod:`safeadmit_drake.laws.safety_limits`), and
+    a monitor ends the run at the first sample with a command non-finite or beyond
+    ``torque_fault_ratio × torque_limit``, a joint closer than ``joint_margin`` (rad, or m)
+    to the model's joint limits, or the task position beyond its box by more than
+    ``box_margin`` (task unit).
+    """
+
+    enabled: bool = False
+    torque_limit: list[float] = bounded(list(FR3_TORQUE_LIMIT), positive(1e5, "N m"))
+    torque_rate_limit: list[float] = bounded(list(FR3_TORQUE_RATE_LIMIT), positive(1e8, "N m/s"))
+    torque_fault_ratio: float = bounded(1.5, Domain(1.0, 1e3))
+    joint_margin: float = bounded(0.05, nonnegative(10.0))
+    box_margin: float = bounded(0.005, nonnegative(1e3))
+
+
+@dataclasses.dataclass
 class _ScenarioFields:
     """A complete run: arm, task, force, disturbance, controllers, numerics.
 
@@ -131,8 +160,9 @@ class _ScenarioFields:
     adds its section, named after it, of its module's ``Config`` type.
 
     ``control`` runs a URDF arm's controller continuous or sampled
-    (:class:`ControlConfig`). ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its
-    accuracy). ``witness_accuracy`` is the context accuracy that sets the
+    (:class:`ControlConfig`), ``safety`` is its safety layer (:class:`SafetyConfig`).
+    ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its accuracy).
+    ``witness_accuracy`` is the context accuracy that sets the
     witness isolation window, ``0.01 × witness_accuracy`` seconds (null: the
     integrator's accuracy); 1e-2 locates each mode switch to 1e-4 s, where
     ``|Φ|`` is below 5e-6 on ``paper-tracking``. ``log_period`` is the
@@ -154,6 +184,7 @@ class _ScenarioFields:
     disturbance: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
     hardware: HardwareConfig = dataclasses.field(default_factory=HardwareConfig)
     control: ControlConfig = dataclasses.field(default_factory=ControlConfig)
+    safety: SafetyConfig = dataclasses.field(default_factory=SafetyConfig)
     simulator: SimulatorConfig = dataclasses.field(
         default_factory=lambda: SimulatorConfig(
             integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.1

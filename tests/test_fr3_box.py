@@ -39,3 +39,6 @@ def test_pushed_toward_two_walls_the_fr3_keeps_its_box_with_the_estimated_force(
     control = scenario.control
     assert summary["force_estimate_max_error"] <= rate * (1.0 / control.observer_gain + control.period)
     assert 0 < summary["torque_limit_fraction"] < 1
+    # The safety layer is on: the applied torque moves by at most τ̇_max T = 1 N m a sample.
+    assert scenario.safety.enabled
+    assert np.max(np.abs(np.diff(result.step_signals["actuation"], axis=0))) <= 1000.0 * control.period + 1e-9

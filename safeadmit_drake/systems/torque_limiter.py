@@ -1,0 +1,64 @@
+"""The torque and torque-rate limits of a sampled arm, between its controller and its motors."""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from safeadmit_drake.laws.safety_limits import limit_torque
+
+_SUCCEEDED = EventStatus.Succeeded()
+
+
+class TorqueLimiter(LeafSystem):
+    """The commanded torque limited in rate and magnitude (:func:`limit_torque`), sample by sample.
+
+    The controller's torque ``τ_k`` is held over ``[t_k, t_k+1)``; the limiter applies
+    ``τ̄_k = limit_torque(τ_k, τ̄_k-1, τ_max, τ̇_max, T)``, held with it. Its state is
+    ``τ̄_k-1``, the torque applied over the last period, committed at each ``t_k`` (k ≥ 1)
+    from the output before the sample's updates (an unrestricted update, computed with the
+    controller's from the same state); before the first sample it is
+    ``initial_torque``, the torque the arm is held with when the loop starts (for a
+    robot, the gravity torque its brakes or its own gravity compensation hold).
+
+    Input port: ``commanded_torque`` τ (n). Output port: ``actuation`` τ̄ (n), direct
+    feedthrough of the held command, so constant between samples.
+
+    Parameters
+    ----------
+    torque_limit, rate_limit : array_like, shape (n,)
+        ``τ_max`` (N m) and ``τ̇_max`` (N m/s) per joint.
+    period : float
+        The controller's sample period ``T`` (s).
+    initial_torque : array_like, shape (n,)
+        ``τ̄_-1``, within ``±torque_limit``.
+    """
+
+    def __init__(self, torque_limit, rate_limit, period, initial_torque):
+        super().__init__()
+        self._torque_limit = np.asarray(torque_limit, dtype=float)
+        self._rate_limit = np.asarray(rate_limit, dtype=float)
+        self._period = float(period)
+        n = self._torque_limit.size
+        self._command = self.DeclareVectorInputPort("commanded_torque", n)
+        previous = self.DeclareDiscreteState(BasicVector(np.asarray(initial_torque, dtype=float)))
+        self._previous = int(previous)
+        # Unrestricted, as the controller's update: Drake computes every unrestricted update of a
+        # time from the state before any, then the discrete ones from the state after them.
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, period, self._commit)
+        self.DeclareVectorOutputPort(
+            "actuation",
+            n,
+            self._calc_actuation,
+            prerequisites_of_calc={self._command.ticket(), self.discrete_state_ticket(previous)},
+        )
+
+    def _limited(self, context):
+        previous = context.get_discrete_state(self._previous).value()
+        return limit_torque(self._command.Eval(context), previous, self._torque_limit, self._rate_limit,
+                            self._period)
+
+    def _commit(self, context, state):
+        state.get_mutable_discrete_state().set_value(self._previous, self._limited(context))
+        return _SUCCEEDED
+
+    def _calc_actuation(self, context, output):
+        output.SetFromVector(self._limited(context))
