@@ -186,8 +186,9 @@ def sampled_arm_figures(parts, period, observed):
     """``(update_timer, figures)``: the timer of the controller's update and the loop's figures.
 
     ``figures(log_time, log_signals)`` gives :func:`update_time_summary`
-    (wall and CPU times) and, when ``observed``, :func:`force_estimate_summary` of the logged
-    ``force_estimate`` against the ``interaction_force``.
+    (wall and CPU times), a baseline's ``interventions`` and, when ``observed``,
+    :func:`force_estimate_summary` of the logged ``force_estimate`` against the
+    ``interaction_force``.
     """
     stride = max(1, int(round(TIMED_UPDATE_PERIOD / period)))
     timer = UpdateTimer(parts.controller, period, unrestricted=True, stride=stride, cpu_time=True)
@@ -195,6 +196,8 @@ def sampled_arm_figures(parts, period, observed):
     def figures(log_time, log_signals):
         updates = int(np.ceil(log_time[-1] / period - 1e-9))  # at 0, T, 2T, … before the horizon
         summary = {}
+        if "intervention_count" in log_signals:  # a baseline's: the samples its law overrode, per axis
+            summary["interventions"] = np.rint(log_signals["intervention_count"][-1]).astype(int).tolist()
         if observed:
             force, estimate = log_signals["interaction_force"], log_signals["force_estimate"]
             summary.update(force_estimate_summary(log_time, force, estimate))

@@ -3,7 +3,8 @@
 Each baseline's design is a :class:`BaselineDesign`; :func:`connect_continuous`
 wires a continuous baseline system to an
 :class:`~safeadmit_drake.environment.Environment`, and :func:`add_sampled_baseline`
-adds the testbed's 1 kHz :class:`SingleLinkBaselineController` around a law.
+adds the testbed's 1 kHz :class:`SingleLinkBaselineController` around a law, and
+:func:`add_sampled_arm_baseline` a URDF arm's :class:`SampledBaselineController`.
 """
 
 import dataclasses
@@ -11,6 +12,7 @@ import dataclasses
 from safeadmit_drake.environment import ControllerParts
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.systems.admittance_reference import admittance_reference
+from safeadmit_drake.systems.sampled_baseline_controller import SampledBaselineController
 from safeadmit_drake.systems.single_link_baseline_controller import SingleLinkBaselineController
 
 CONTINUOUS_LOGS = ("task_state", "actuation", "task_command", "reference_state", "admittance_state")
@@ -90,3 +92,21 @@ def add_sampled_baseline(builder, scenario, env, name, design, law, clip_bound=N
             **{port: controller.GetOutputPort(port) for port in logged},
         },
     )
+
+
+SAMPLED_ARM_LOGS = ("task_state", "actuation", "reference_state", "task_command", "intervention_count")
+"""The ports a sampled arm's baseline logs."""
+
+
+def add_sampled_arm_baseline(builder, scenario, env, name, design, law):
+    """The :class:`SampledBaselineController` of ``law`` on ``env.task_model``, wired to ``env``."""
+    controller = builder.AddNamedSystem(
+        f"sampled_{name}_controller",
+        SampledBaselineController(env.task_model, law, scenario.desired_position, env.period),
+    )
+    builder.Connect(env.measured_positions, controller.GetInputPort("measured_positions"))
+    builder.Connect(env.measured_velocities, controller.GetInputPort("measured_velocities"))
+    builder.Connect(env.force, controller.GetInputPort("force"))
+    builder.Connect(controller.GetOutputPort("actuation"), env.actuation)
+    logged = {port: controller.GetOutputPort(port) for port in SAMPLED_ARM_LOGS}
+    return ControllerParts(controller=controller, design=design, logged=logged)

@@ -8,7 +8,8 @@ Clarabel), or in closed form (``solver: closed_form``, the same solution).
 The arm tracks the filtered reference with a computed torque,
 ``u = ξ̈_r + K_d(ξ̇_r - ξ̇) + K_p(ξ_r - ξ)`` (eq.controlinput). The
 reference's guarantee is the filter's: it stays inside ``k - margin``.
-There is no sampled version for the single-link testbed.
+:func:`add_sampled_arm` runs the filter once per sample on a URDF arm
+(``control.sampled``); there is no sampled version for the single-link testbed.
 """
 
 import dataclasses
@@ -17,10 +18,12 @@ import numpy as np
 
 from safeadmit_drake.controllers.baseline_parts import (
     BaselineDesign,
+    add_sampled_arm_baseline,
     admittance_arguments,
     connect_continuous,
 )
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.laws.admittance import admittance_reference_acceleration
 from safeadmit_drake.laws.cbf import HocbfParameters
 from safeadmit_drake.scenario_domains import GAIN, bounded, nonnegative
 from safeadmit_drake.systems.baseline_controller import ReferenceTrackingController
@@ -114,3 +117,39 @@ def add_continuous(builder, scenario, env):
         kd=cfg.kd,
     )
     return connect_continuous(builder, env, "cbf_controller", controller, parameters, ())
+
+
+def sampled_law(scenario, parameters, period):
+    """The filter and the tracking law once per sample: ``(t, ξ, ξ̇, E_r, f) -> (u, E_r_next, intervened)``.
+
+    At ``t_k`` the admittance acceleration of the reference is filtered into the HOCBF
+    interval of the box at ``t_k``, ``u`` tracks the reference as the continuous law does,
+    and the reference moves one period under the filtered acceleration, held (exact for
+    it). The filter is intervening on an axis where it moved the acceleration by more than
+    1e-9 m/s² (the QP solver's tolerance is far below the accelerations it corrects).
+    """
+    cfg = scenario.cbf
+    adm = scenario.admittance
+    filter_parameters = HocbfParameters(cfg.alpha1, cfg.alpha2, cfg.margin)
+    method = SOLVERS[cfg.solver]
+    xi_d = np.asarray(scenario.desired_position, dtype=float)
+    m = xi_d.size
+
+    def law(t, xi, xi_dot, reference, force):
+        e_r, e_r_dot = reference[:m], reference[m:]
+        a_nom = admittance_reference_acceleration(e_r, e_r_dot, force, adm.mass, adm.damping, adm.stiffness)
+        k, k_dot, k_ddot = parameters.bound.evaluate(t)
+        result = filter_parameters.filter(a_nom, xi_d + e_r, e_r_dot, k, k_dot, k_ddot, method)
+        a = np.asarray(result.acceleration, dtype=float)
+        u = a + cfg.kd * (e_r_dot - xi_dot) + cfg.kp * (xi_d + e_r - xi)
+        advanced = np.concatenate([e_r + period * e_r_dot + 0.5 * period**2 * a, e_r_dot + period * a])
+        return u, advanced, np.abs(a - a_nom) > 1e-9
+
+    return law
+
+
+def add_sampled_arm(builder, scenario, env):
+    """The HOCBF filter and its tracking law on a URDF arm, sampled every ``control.period``."""
+    parameters = design(scenario)
+    law = sampled_law(scenario, parameters, env.period)
+    return add_sampled_arm_baseline(builder, scenario, env, "cbf", parameters, law)

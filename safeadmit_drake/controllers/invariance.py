@@ -2,7 +2,7 @@
 
 :func:`design` validates the ``invariance`` section; :func:`add_continuous` adds an
 :class:`InvarianceController`; :func:`add_sampled` runs :func:`invariance_command` at the
-testbed's rate.
+testbed's rate, and :func:`add_sampled_arm` once per ``control.period`` on a URDF arm.
 """
 
 import dataclasses
@@ -11,12 +11,14 @@ import numpy as np
 
 from safeadmit_drake.controllers.baseline_parts import (
     BaselineDesign,
+    add_sampled_arm_baseline,
     add_sampled_baseline,
     admittance_arguments,
     connect_continuous,
 )
-from safeadmit_drake.laws.admittance import admittance_command
+from safeadmit_drake.laws.admittance import admittance_command, admittance_matrices
 from safeadmit_drake.laws.invariance_control import invariance_command
+from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.scenario_domains import Domain, bounded, nonnegative, positive
 from safeadmit_drake.systems.invariance_controller import InvarianceController
 from safeadmit_drake.validation import require, require_inner_box, validate_common
@@ -96,3 +98,39 @@ def add_sampled(builder, scenario, env):
         ).u
 
     return add_sampled_baseline(builder, scenario, env, "invariance", parameters, law)
+
+
+def sampled_law(scenario, parameters, period):
+    """Invariance control once per sample: ``(t, ξ, ξ̇, E_r, f) -> (u, E_r_next, intervened)``.
+
+    ``u`` is :func:`invariance_command` of the measured state at ``t_k`` on the box
+    tightened by ``margin``, held over the period; it intervenes on an axis where it is not
+    the admittance law's ``u_nom``. The reference, for the figures as in the continuous
+    diagram, is the plain admittance reference, advanced by its zero-order-hold
+    discretization under ``f_k`` held (exact for it).
+    """
+    cfg = scenario.invariance
+    adm = scenario.admittance
+    xi_d = np.asarray(scenario.desired_position, dtype=float)
+    blend_band = cfg.blend_band if cfg.blended else None
+    A_d, B_d = zero_order_hold(*admittance_matrices(adm.mass, adm.damping, adm.stiffness), period)
+
+    def law(t, xi, xi_dot, reference, force):
+        u_nom = admittance_command(xi - xi_d, xi_dot, force, adm.mass, adm.damping, adm.stiffness)
+        k, k_dot, k_ddot = parameters.bound.evaluate(t)
+        u = invariance_command(
+            u_nom, xi, xi_dot, k - cfg.margin, k_dot, k_ddot, cfg.gamma, cfg.pull_back, blend_band
+        ).u
+        return u, A_d @ reference + B_d @ force, u != u_nom
+
+    return law
+
+
+def add_sampled_arm(builder, scenario, env):
+    """Invariance control of ``u`` on a URDF arm, sampled every ``control.period``.
+
+    ``invariance.sample_period`` does not apply: the law runs at the controller rate.
+    """
+    parameters = design(scenario)
+    law = sampled_law(scenario, parameters, env.period)
+    return add_sampled_arm_baseline(builder, scenario, env, "invariance", parameters, law)

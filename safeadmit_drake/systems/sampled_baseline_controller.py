@@ -1,0 +1,97 @@
+"""A comparison controller of any arm as a sampled system, as the sampled proposed controller runs.
+
+The law of a baseline (the HOCBF filter, invariance control) executed once per sample
+period from the measured joints and force, its reference advanced by the law, and the
+computed torque of :meth:`~safeadmit_drake.task_space.TaskSpaceModel.computed_torque`
+held between samples (zero-order hold), as
+:class:`~safeadmit_drake.systems.sampled_proposed_controller.SampledProposedController`
+does for the proposed controller.
+"""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
+
+from safeadmit_drake.task_space import TaskSpaceModel
+
+_SUCCEEDED = EventStatus.Succeeded()
+
+
+class SampledBaselineController(LeafSystem):
+    """A baseline's law ``u`` sampled every ``period``, its computed torque held.
+
+    At each sample ``t_k``, with ``ξ_k``, ``ξ̇_k`` of the controller's model of the arm at the
+    measured ``q_k``, ``v_k`` and the force ``f_k`` (a sensor's, or an observer's estimate),
+    ``law(t_k, ξ_k, ξ̇_k, E_r,k, f_k)`` returns ``(u_k, E_r,k+1, intervened)``: the task
+    command, the reference ``E_r = [ξ_r - ξ_d; ξ̇_r]`` one period on, and per axis whether the
+    law overrode the admittance (a filter's correction, an invariance switch). ``τ_k`` of
+    eq.controlinput is held until ``t_k+1``. The update is one periodic unrestricted update,
+    also declared forced so that a harness can execute and time it from outside.
+
+    Input ports: ``measured_positions`` q (n), ``measured_velocities`` v (n), ``force`` f (m).
+    Output ports: ``actuation`` τ (n); ``reference_state`` E_r (2m); ``task_command`` u (m)
+    at the last sample; ``intervention_count`` (m), per axis the samples at which the law
+    intervened; ``task_state`` E of the measured state now (2m), by
+    :meth:`~safeadmit_drake.task_space.TaskSpaceModel.point_state`.
+
+    Parameters
+    ----------
+    task_model : TaskSpaceModel
+        The controller's model of the arm.
+    law : callable
+        ``(t, ξ, ξ̇, E_r, f) -> (u, E_r_next, intervened)``, arrays of m, m, 2m, m and
+        m, 2m, m booleans.
+    desired_position : array_like, shape (m,)
+        ``ξ_d``.
+    period : float
+        Sample period ``T`` (s).
+    """
+
+    def __init__(self, task_model, law, desired_position, period):
+        super().__init__()
+        self._model = task_model
+        self._law = law
+        self._xi_d = np.asarray(desired_position, dtype=float)
+        m = self._xi_d.size
+        plant = task_model.plant
+        n = plant.num_velocities()
+        self._q = self.DeclareVectorInputPort("measured_positions", plant.num_positions())
+        self._v = self.DeclareVectorInputPort("measured_velocities", n)
+        self._force = self.DeclareVectorInputPort("force", m)
+        reference = self.DeclareDiscreteState(BasicVector(np.zeros(2 * m)))
+        torque = self.DeclareDiscreteState(BasicVector(np.zeros(n)))
+        command = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
+        count = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
+        self._reference, self._torque, self._command, self._count = (
+            int(index) for index in (reference, torque, command, count)
+        )
+        self.DeclarePeriodicUnrestrictedUpdateEvent(period, 0.0, self._update)
+        self.DeclareForcedUnrestrictedUpdateEvent(self._update)
+        self.DeclareStateOutputPort("actuation", torque)
+        self.DeclareStateOutputPort("reference_state", reference)
+        self.DeclareStateOutputPort("task_command", command)
+        self.DeclareStateOutputPort("intervention_count", count)
+        self.DeclareVectorOutputPort(
+            "task_state",
+            2 * m,
+            self._calc_task_state,
+            prerequisites_of_calc={self._q.ticket(), self._v.ticket()},
+        )
+
+    def _update(self, context, state):
+        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), self._v.Eval(context)]))
+        f = self._force.Eval(context)
+        discrete = state.get_mutable_discrete_state()
+        E_r = discrete.get_vector(self._reference).CopyToVector()
+        u, E_r_next, intervened = self._law(context.get_time(), kin.position, kin.velocity, E_r, f)
+        discrete.set_value(self._torque, TaskSpaceModel.computed_torque(kin, u, f))
+        discrete.set_value(self._command, u)
+        discrete.set_value(self._reference, E_r_next)
+        count = discrete.get_vector(self._count).CopyToVector()
+        discrete.set_value(self._count, count + np.asarray(intervened, dtype=float))
+        return _SUCCEEDED
+
+    def _calc_task_state(self, context, output):
+        position, velocity = self._model.point_state(
+            np.concatenate([self._q.Eval(context), self._v.Eval(context)])
+        )
+        output.SetFromVector(np.concatenate([position - self._xi_d, velocity]))
