@@ -42,3 +42,14 @@ def test_pushed_toward_two_walls_the_fr3_keeps_its_box_with_the_estimated_force(
     # The safety layer is on: the applied torque moves by at most τ̇_max T = 1 N m a sample.
     assert scenario.safety.enabled
     assert np.max(np.abs(np.diff(result.step_signals["actuation"], axis=0))) <= 1000.0 * control.period + 1e-9
+
+
+@pytest.mark.parametrize("controller", ["cbf", "invariance"])
+def test_the_sampled_baselines_keep_the_fr3_in_its_box_and_intervene(controller):
+    push = [[0.75, 0.25, 0.9, 4.0, 3.0, 0.0]]  # strong enough to bring the reference to the x wall in 1 s
+    overrides = ["force.profile=bumps", f"force.bumps={push}", f"controllers=[{controller}]",
+                 "cbf.solver=closed_form"]
+    scenario = load_scenario("fr3-box", overrides=overrides, duration=1.0)
+    summary = summarize(simulate(scenario, controller), scenario)
+    assert summary["status"] == "completed" and summary["max_constraint_value"] < 0
+    assert summary["interventions"][0] > 0 and summary["interventions"][2] == 0  # no push along z
