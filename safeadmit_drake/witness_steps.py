@@ -26,11 +26,12 @@ between steps, so that the bisection has little to do:
   zero) is followed by a step of ``w/2``, so the per-step record holds the
   signals on both sides of the switch. A long step after it could hide the
   control's jump at the switch and its decay between two records
-  (``paper-tracking``: a total variation of τ of 271 over the record,
-  against 337 at 50 times smaller steps; 334 with this step).
+  (``paper-tracking``: a total variation of τ of 271 over the record
+  without it; 334.5 with it, as at steps of at most 0.5 ms).
 
-On ``paper-tracking`` the 88 switches then take 5,415 derivative
-evaluations in all, against 11,700 with Drake's steps alone.
+On ``paper-tracking`` the 88 switches then take 5,487 derivative
+evaluations in all (11,700 with Drake's steps alone, measured before the
+inputs' breaks ended steps).
 
 The crossings are still located by Drake's isolation, to the same window.
 The inputs' own limit on the step (:mod:`safeadmit_drake.input_timing`),
