@@ -22,6 +22,7 @@ from safeadmit_drake.laws.redundancy import (
     POSTURE_STIFFNESS,
     SINGULAR_TOLERANCE,
     check_conditioning,
+    dynamically_consistent_inverse,
     orientation_target,
     posture_acceleration,
     prioritized_joint_acceleration,
@@ -52,6 +53,19 @@ class TaskSpaceState:
     posture_acceleration: np.ndarray | None = None
     orientation_jacobian: np.ndarray | None = None
     orientation_rhs: np.ndarray | None = None
+    _inverses: dict = dataclasses.field(default_factory=dict, repr=False)
+
+    def inverse(self, singular_tolerance=SINGULAR_TOLERANCE):
+        """``J̄ = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹`` of this state, computed once (a controller and its observer share it).
+
+        See :func:`~safeadmit_drake.laws.redundancy.dynamically_consistent_inverse`,
+        which raises at a kinematic singularity (``σ_min(J) < singular_tolerance``).
+        """
+        inverse = self._inverses.get(singular_tolerance)
+        if inverse is None:
+            inverse = dynamically_consistent_inverse(self.jacobian, self.mass_matrix, singular_tolerance)
+            self._inverses[singular_tolerance] = inverse
+        return inverse
 
 
 class TaskSpaceModel:
@@ -138,38 +152,40 @@ class TaskSpaceModel:
             self.plant, self.context, self.frame, self.world, self._origin, self.axes
         )
         plant.SetPositionsAndVelocities(ctx, x)
-        p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
         kV = JacobianWrtVariable.kV
-        J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[axes]
-        Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[axes, 0]
+        v = x[self.num_positions :]
+        if self._reference_rotation is None:
+            p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
+            J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[axes]
+            Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[axes, 0]
+        else:
+            # The orientation is held too: one spatial Jacobian, bias and pose give both parts.
+            X_WF = plant.CalcRelativeTransform(ctx, world, frame)
+            J_spatial = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, origin, world, world)
+            bias_spatial = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, origin, world, world)
+            p = X_WF.translation()[axes]
+            J = J_spatial[3:][axes]
+            Jdot_v = bias_spatial.translational()[axes]
         M = plant.CalcMassMatrix(ctx)
         bias = plant.CalcBiasTerm(ctx)
         if self._has_gravity:
             bias = bias - plant.CalcGravityGeneralizedForces(ctx)
-        v = x[self.num_positions :]
         state = TaskSpaceState(p, J @ v, J, Jdot_v, M, bias, v)
         if self.nominal_posture is not None:
-            posture = posture_acceleration(
+            state.posture_acceleration = posture_acceleration(
                 x[: self.num_positions],
                 v,
                 self.nominal_posture,
                 self.posture_stiffness,
                 self.posture_damping,
             )
-            if self._reference_rotation is not None:
-                J_w = plant.CalcJacobianSpatialVelocity(
-                    ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
-                )[:3]
-                bias_w = plant.CalcBiasSpatialAcceleration(
-                    ctx, JacobianWrtVariable.kV, self.frame, origin, self.world, self.world
-                ).rotational()
-                R = plant.CalcRelativeTransform(ctx, self.world, self.frame).rotation().matrix()
-                error = rotation_error(R, self._reference_rotation)
-                state.orientation_jacobian = J_w
-                state.orientation_rhs = orientation_target(
-                    J_w, bias_w, error, self.posture_stiffness, self.posture_damping, v
-                )
-            state.posture_acceleration = posture
+        if self._reference_rotation is not None:
+            J_w = J_spatial[:3]
+            error = rotation_error(X_WF.rotation().matrix(), self._reference_rotation)
+            state.orientation_jacobian = J_w
+            state.orientation_rhs = orientation_target(
+                J_w, bias_spatial.rotational(), error, self.posture_stiffness, self.posture_damping, v
+            )
         self._last = (key, state)
         return state
 
@@ -248,11 +264,12 @@ class TaskSpaceModel:
                 state.orientation_jacobian,
                 state.orientation_rhs,
                 state.posture_acceleration,
-                singular_tolerance,
+                inverse=state.inverse(singular_tolerance),
             )
         elif J.shape[0] < J.shape[1]:
+            inverse = state.inverse(singular_tolerance)
             vdot = redundant_joint_acceleration(
-                J, state.mass_matrix, rhs, state.posture_acceleration, singular_tolerance
+                J, state.mass_matrix, rhs, state.posture_acceleration, inverse=inverse
             )
         else:
             vdot = np.linalg.pinv(J) @ rhs

@@ -26,6 +26,9 @@ is the one-joint case, ``M = J_eq`` and ``h = B_eq ω``.
 """
 
 import numpy as np
+from scipy.linalg import lapack
+
+_posv = lapack.dposv
 
 
 def momentum_residual_update(
@@ -58,7 +61,7 @@ def momentum_residual_update(
     )
 
 
-def task_force_estimate(jacobian, mass, torque):
+def task_force_estimate(jacobian, mass, torque, inverse=None):
     """The task-space force ``f̂`` whose joint torque ``Jᵀ f̂`` best explains ``torque``.
 
     For as many or more task axes than joints, ``f̂ = J^{-T} r`` (least
@@ -75,6 +78,10 @@ def task_force_estimate(jacobian, mass, torque):
         ``M(q)``.
     torque : array_like, shape (n,)
         ``r``, the external joint torque (estimate).
+    inverse : array_like, shape (n, m), optional
+        ``J̄`` of a redundant arm when already computed (the controller's,
+        :meth:`~safeadmit_drake.task_space.TaskSpaceState.inverse`): then
+        ``f̂ = J̄ᵀ r``.
     """
     J = np.asarray(jacobian, dtype=float)
     r = np.asarray(torque, dtype=float)
@@ -83,5 +90,11 @@ def task_force_estimate(jacobian, mass, torque):
         if m == n:
             return np.linalg.solve(J.T, r)
         return np.linalg.lstsq(J.T, r, rcond=None)[0]
-    M_inv_JT = np.linalg.solve(mass, J.T)  # M⁻¹ Jᵀ (n × m)
-    return np.linalg.solve(J @ M_inv_JT, M_inv_JT.T @ r)  # Λ (J M⁻¹) r, M symmetric
+    if inverse is not None:
+        return np.asarray(inverse, dtype=float).T @ r
+    # M⁻¹ [Jᵀ r] by one Cholesky solve (LAPACK posv: numpy.linalg's checks cost more at these sizes).
+    solved, info = _posv(np.asarray(mass, dtype=float), np.column_stack([J.T, r]))[1:]
+    if info != 0:
+        raise np.linalg.LinAlgError("the mass matrix is not positive definite")
+    M_inv_JT, M_inv_r = solved[:, :m], solved[:, m]
+    return np.linalg.solve(J @ M_inv_JT, J @ M_inv_r)  # Λ J M⁻¹ r

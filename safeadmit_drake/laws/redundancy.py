@@ -47,6 +47,12 @@ exactly when ``J`` is.
 """
 
 import numpy as np
+from scipy.linalg import blas, lapack
+
+# LAPACK and BLAS called directly: at these sizes numpy.linalg's checks cost more than the
+# factorizations. Triangular solves go through BLAS trsm, not LAPACK trtrs, which OpenBLAS runs on
+# several threads even for a 7 × 3 right-hand side: on a loaded machine its tail reached milliseconds.
+_potrf, _trsm, _geqrf, _orgqr = lapack.dpotrf, blas.dtrsm, lapack.dgeqrf, lapack.dorgqr
 
 #: Default bound on the smallest singular value of the task Jacobian ``J``
 #: (metres per radian for a translational ``J``). Below it the arm is taken
@@ -92,6 +98,32 @@ def check_conditioning(jacobian, tol=SINGULAR_TOLERANCE):
     return sigma_min
 
 
+def _check_conditioning_fast(J, tol):
+    """:func:`check_conditioning` without a singular value decomposition away from singularities.
+
+    For the ``m × m`` Gram matrix ``G = J Jᵀ`` with eigenvalues ``λ₁ ≤ … ≤ λ_m``,
+    ``λ₁ = det G / (λ₂ ⋯ λ_m) ≥ det G / tr(G)^(m-1)``, and ``σ_min(J)² = λ₁``.
+    ``det G`` comes from its Cholesky factor (a few microseconds); only when
+    this lower bound is below ``tol²`` is ``σ_min`` computed.
+    """
+    gram = J @ J.T
+    factor, info = _potrf(gram, lower=1)
+    if info == 0:
+        m = gram.shape[0]
+        det = float(np.prod(np.diag(factor))) ** 2
+        if det >= tol * tol * float(np.trace(gram)) ** (m - 1):
+            return
+    check_conditioning(J, tol)  # raises with σ_min, or passes when the bound was loose
+
+
+def _cholesky(matrix):
+    """Lower Cholesky factor ``L`` of a symmetric positive definite matrix (LAPACK ``potrf``)."""
+    factor, info = _potrf(matrix, lower=1, clean=1)
+    if info != 0:
+        raise np.linalg.LinAlgError("the mass matrix is not positive definite")
+    return factor
+
+
 def dynamically_consistent_inverse(jacobian, mass_matrix, tol=SINGULAR_TOLERANCE):
     """``J̄ = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹``, the inertia-weighted right inverse of ``J``.
 
@@ -115,13 +147,39 @@ def dynamically_consistent_inverse(jacobian, mass_matrix, tol=SINGULAR_TOLERANCE
         At a kinematic singularity, or if ``M`` is not positive definite.
     """
     J = np.asarray(jacobian, dtype=float)
-    check_conditioning(J, tol)
+    _check_conditioning_fast(J, tol)
     # With M = L Lᵀ and L⁻¹ Jᵀ = Q R (thin QR), J M⁻¹ Jᵀ = Rᵀ R and
     # J̄ = L⁻ᵀ Q R⁻ᵀ. This never forms J M⁻¹ Jᵀ, whose condition number is
     # about cond(J)² cond(M), so J J̄ = I holds to a few ulps more.
-    chol = np.linalg.cholesky(np.asarray(mass_matrix, dtype=float))
-    Q, R = np.linalg.qr(np.linalg.solve(chol, J.T))
-    return np.linalg.solve(chol.T, Q @ np.linalg.inv(R).T)
+    chol = _cholesky(np.asarray(mass_matrix, dtype=float))
+    Q, R = _thin_qr(_trsm(1.0, chol, J.T, lower=1))  # L⁻¹ Jᵀ = Q R
+    Y = _trsm(1.0, R, Q.T)  # R⁻¹ Qᵀ
+    return _trsm(1.0, chol, Y.T, lower=1, trans_a=1)
+
+
+def _thin_qr(X):
+    """``(Q, R)`` of the thin QR factorization of a tall ``X`` (``R`` upper triangle only meaningful)."""
+    qr, tau, _, info = _geqrf(X)
+    Q = _orgqr(qr, tau)[0]
+    k = X.shape[1]
+    return Q, qr[:k, :k]
+
+
+def _pseudo_inverse_of_wide(A):
+    """``A⁺`` of a wide ``k × n`` matrix: ``Q R⁻ᵀ`` from ``Aᵀ = Q R`` when ``A`` is well conditioned.
+
+    ``σ_min(A)² ≥ det(A Aᵀ) / tr(A Aᵀ)^(k-1)`` with ``det(A Aᵀ) = ∏ r_ii²`` and
+    ``tr(A Aᵀ) = ‖A‖_F²``; when this bound puts ``cond(A)`` above ``10⁸``
+    (near a conflict of the two tasks) :func:`numpy.linalg.pinv` decides the
+    rank instead, as it always did.
+    """
+    k = A.shape[0]
+    Q, R = _thin_qr(A.T)
+    frobenius2 = float(np.sum(A * A))
+    det = float(np.prod(np.diag(R))) ** 2
+    if not det >= (1e-16 * frobenius2) * frobenius2 ** (k - 1):
+        return np.linalg.pinv(A)
+    return _trsm(1.0, R, Q.T).T
 
 
 def null_space_projector(jacobian, generalized_inverse):
@@ -172,7 +230,9 @@ def posture_acceleration(q, v, nominal_posture, stiffness=POSTURE_STIFFNESS, dam
     ) * np.asarray(v, dtype=float)
 
 
-def redundant_joint_acceleration(jacobian, mass_matrix, task_rhs, posture=None, tol=SINGULAR_TOLERANCE):
+def redundant_joint_acceleration(
+    jacobian, mass_matrix, task_rhs, posture=None, tol=SINGULAR_TOLERANCE, inverse=None
+):
     """``v̇ = J̄ (u - J̇ v) + N v̇₀`` (eq.controlinput with a null-space term).
 
     Evaluated as ``v̇ = v̇₀ + J̄ (r - J v̇₀)``, ``r = u - J̇ v``, which equals
@@ -194,6 +254,9 @@ def redundant_joint_acceleration(jacobian, mass_matrix, task_rhs, posture=None, 
         ``v̇₀``, e.g. from :func:`posture_acceleration`; ``None`` for none.
     tol : float
         Lower bound on ``σ_min(J)``.
+    inverse : (n, m) array_like, optional
+        ``J̄`` when already computed (:func:`dynamically_consistent_inverse`
+        of ``J``, ``M`` and ``tol``).
 
     Returns
     -------
@@ -207,7 +270,7 @@ def redundant_joint_acceleration(jacobian, mass_matrix, task_rhs, posture=None, 
     """
     J = np.asarray(jacobian, dtype=float)
     r = np.asarray(task_rhs, dtype=float)
-    J_bar = dynamically_consistent_inverse(J, mass_matrix, tol)
+    J_bar = dynamically_consistent_inverse(J, mass_matrix, tol) if inverse is None else inverse
     if posture is None:
         return J_bar @ r
     vdot0 = np.asarray(posture, dtype=float)
@@ -270,7 +333,14 @@ def orientation_target(angular_jacobian, angular_bias, rotation_error_vector, st
 
 
 def prioritized_joint_acceleration(
-    jacobian, mass_matrix, task_rhs, secondary_jacobian, secondary_rhs, posture, tol=SINGULAR_TOLERANCE
+    jacobian,
+    mass_matrix,
+    task_rhs,
+    secondary_jacobian,
+    secondary_rhs,
+    posture,
+    tol=SINGULAR_TOLERANCE,
+    inverse=None,
 ):
     """Joint accelerations for a task, a secondary task in its null space, and a posture in what is left.
 
@@ -296,18 +366,20 @@ def prioritized_joint_acceleration(
         ``v̇₀`` (:func:`posture_acceleration`).
     tol : float
         Singularity tolerance of ``J``.
+    inverse : (n, m) array_like, optional
+        ``J̄`` when already computed.
 
     Returns
     -------
     (n,) ndarray
     """
     J = np.asarray(jacobian, dtype=float)
-    J_bar = dynamically_consistent_inverse(J, mass_matrix, tol)
+    J_bar = dynamically_consistent_inverse(J, mass_matrix, tol) if inverse is None else inverse
     N = null_space_projector(J, J_bar)
     first = J_bar @ np.asarray(task_rhs, dtype=float)
     J2 = np.asarray(secondary_jacobian, dtype=float)
     J2N = J2 @ N
-    pinv = np.linalg.pinv(J2N)
+    pinv = _pseudo_inverse_of_wide(J2N)
     posture = np.asarray(posture, dtype=float)
     z = pinv @ (np.asarray(secondary_rhs, dtype=float) - J2 @ first) + posture - pinv @ (J2N @ posture)
     return first + N @ z

@@ -59,6 +59,7 @@ class MomentumObserver(LeafSystem):
         n = task_model.plant.num_velocities()
         m = len(task_model.axes)
         self._n = n
+        self._redundant = m < n
         self._q = self.DeclareVectorInputPort("measured_positions", task_model.plant.num_positions())
         self._v = self.DeclareVectorInputPort("measured_velocities", n)
         self._tau = self.DeclareVectorInputPort("actuation", n)
@@ -107,7 +108,8 @@ class MomentumObserver(LeafSystem):
             self._K_O,
         )
         r = self._K_O * z
-        value.set_value((z, r, task_force_estimate(kin.jacobian, kin.mass_matrix, r), kin, h, v))
+        inverse = kin.inverse() if self._redundant else None  # J̄, shared with the controller
+        value.set_value((z, r, task_force_estimate(kin.jacobian, kin.mass_matrix, r, inverse), kin, h, v))
 
     def _initialize(self, context, discrete_state):
         kin, h, v = self._terms(context)
