@@ -48,6 +48,7 @@ import numpy as np
 
 from safeadmit_drake.input_timing import peak_force
 from safeadmit_drake.laws.box_bound import BoxBound
+from safeadmit_drake.scenarios import reads_hardware
 from safeadmit_drake.verdict import failed_run
 
 SCALAR_METRICS = (
@@ -165,16 +166,47 @@ def witness_window(scenario):
     return 0.01 * accuracy * (1.0 if sim.use_error_control else sim.max_step_size)
 
 
-def reference_tolerance(scenario, reference_velocity):
-    """How far (m) the reference may cross its bound at a switch: ``window × max_{t,i} |ξ̇_r,i|``.
+def sample_period(scenario):
+    """The sample period ``T`` (s): the single link's, ``control.period`` if sampled, else None."""
+    if reads_hardware(scenario):
+        return 1.0 / scenario.hardware.control_rate
+    return scenario.control.period if scenario.control.sampled else None
 
-    A mode switch is located within the witness isolation window
-    (:func:`witness_window`), during which the reference keeps its
-    compliant-mode motion. A crossing of the shrunken bound ``k_c - D̄`` up
-    to this is the numerical tolerance of the run, not a failure of the law.
+
+def reference_tolerance(scenario, reference_velocity, bound_rate=None):
+    """How far (m) the reference may cross its bound at a switch.
+
+    Continuous controllers: ``window × max_{t,i} |ξ̇_r,i|``. A mode switch is
+    located within the witness isolation window (:func:`witness_window`),
+    during which the reference keeps its compliant-mode motion.
+
+    Sampled controllers (:func:`sample_period` ``T``) see ``Φ`` only at the
+    samples, so a switch comes up to one period late: ``2 T max_{t,i}
+    (|ξ̇_r,i| + |k̇_c,i|)``, the distance ``h`` of the reference travels in one
+    period (its speed against the moving bound ``k_c``) plus the extra
+    stopping distance of a braking that starts one period late,
+    ``ḣ T |ḧ_c| / γ``, which is no more than the first term while the
+    compliant acceleration ``ḧ_c`` is at most the braking ``γ``. A crossing
+    of the shrunken bound ``k_c - D̄`` up to this is the resolution of the
+    run, not a failure of the law.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    reference_velocity : (N, m) array_like
+        ``ξ̇_r`` along the run.
+    bound_rate : (N, m) array_like, optional
+        ``k̇_c`` at the same times (sampled controllers; zero when omitted).
     """
-    speed = float(np.max(np.abs(reference_velocity))) if len(reference_velocity) else 0.0
-    return witness_window(scenario) * speed
+    reference_velocity = np.abs(np.asarray(reference_velocity, dtype=float))
+    if not reference_velocity.size:
+        return 0.0
+    period = sample_period(scenario)
+    if period is None:
+        return witness_window(scenario) * float(np.max(reference_velocity))
+    if bound_rate is not None:
+        reference_velocity = reference_velocity + np.abs(np.asarray(bound_rate, dtype=float))
+    return 2.0 * period * float(np.max(reference_velocity))
 
 
 def summarize(result, scenario):
@@ -246,7 +278,8 @@ def _figures(result, scenario):
         value, when = peak_constraint_value(t, E_r[:, :m] + xi_d, E_r[:, m : 2 * m], bound, envelope)
         summary["max_reference_constraint_value"] = value
         summary["max_reference_constraint_time"] = when
-        summary["reference_tolerance"] = reference_tolerance(scenario, E_r[:, m : 2 * m])
+        bound_rate = bound.evaluate(t)[1]
+        summary["reference_tolerance"] = reference_tolerance(scenario, E_r[:, m : 2 * m], bound_rate)
         summary["reference_envelope"] = envelope
         summary["reference_tracking"] = error_integrals(t, E[:, :m] - E_r[:, :m])
         summary["max_tracking_deviation"] = float(np.max(np.abs(E[:, :m] - E_r[:, :m])))

@@ -101,3 +101,25 @@ def test_the_reference_tolerance_is_the_witness_window_times_the_reference_speed
     assert witness_window(fixed) == pytest.approx(0.01 * 1e-2 * 0.001)
     unset = load_scenario("paper-tracking", overrides=["witness_accuracy=null"])
     assert witness_window(unset) == pytest.approx(0.01 * 1e-3)
+
+
+@pytest.mark.parametrize("name, period", [("hardware-single-link", None), ("panda-box", 2e-3)])
+def test_a_sampled_controllers_reference_tolerance_is_two_periods_of_motion_against_the_bound(name, period):
+    from safeadmit_drake.metrics import reference_tolerance, witness_window
+    from safeadmit_drake.scenarios import load_scenario
+
+    overrides = [] if period is None else ["control.sampled=true", f"control.period={period}"]
+    scenario = load_scenario(name, overrides=overrides)
+    T = 1.0 / scenario.hardware.control_rate if period is None else period
+    m = len(scenario.desired_position)
+    velocity = np.zeros((2, m))
+    velocity[1, 0] = -0.1
+    bound_rate = np.zeros((2, m))
+    bound_rate[1, 0] = 0.05
+    # h moves at |ξ̇_r| + |k̇_c| = 0.15 m/s; a switch one period late adds as much stopping distance.
+    assert reference_tolerance(scenario, velocity, bound_rate) == pytest.approx(2 * T * 0.15)
+    assert reference_tolerance(scenario, velocity) == pytest.approx(2 * T * 0.1)
+    if period is not None:  # the same arm run continuous: the witness window's term, which ignores k̇_c
+        continuous = load_scenario(name)
+        window = witness_window(continuous)
+        assert reference_tolerance(continuous, velocity, bound_rate) == pytest.approx(window * 0.1)
