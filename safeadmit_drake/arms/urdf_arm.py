@@ -229,8 +229,8 @@ class UrdfArmModel:
         xi_d = np.asarray(desired_position, dtype=float)
         rows = []
         for x in step_signals["plant_state"]:
-            state = model.evaluate(x)
-            rows.append(np.r_[state.position - xi_d, state.velocity])
+            position, velocity = model.point_state(x)
+            rows.append(np.r_[position - xi_d, velocity])
         actual = np.array(rows).reshape(len(step_signals["plant_state"]), 2 * xi_d.size)
         return {**step_signals, "model_task_state": step_signals["task_state"], "task_state": actual}
 

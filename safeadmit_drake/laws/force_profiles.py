@@ -16,6 +16,8 @@ run ends a step at each (:mod:`safeadmit_drake.input_timing`), and
 :func:`peak_magnitude` finds the profile's largest ``|f_i|`` from them.
 """
 
+import math
+
 import numpy as np
 
 PROFILES = ("paper-smooth", "paper-literal", "table", "bumps")
@@ -60,9 +62,12 @@ def bump_force(t, bumps):
     push of eq:external_force (paper-smooth) is ``c = 15.5, w = 1, h = 9, a = 2a``.
     """
     bumps = np.asarray(bumps, dtype=float)
-    s = (np.abs(t - bumps[:, 0]) - 0.5 * bumps[:, 2]) / bumps[:, 1]
-    shape = np.where(s <= 0.0, 1.0, np.where(s < 1.0, 0.5 * (1.0 + np.cos(np.pi * s)), 0.0))
-    return shape @ bumps[:, 3:]
+    t = float(t)
+    shape = []  # φ_k(t), in Python floats: a force source evaluates it at every integrator stage
+    for centre, width, hold in bumps[:, :3].tolist():
+        s = (abs(t - centre) - 0.5 * hold) / width
+        shape.append(1.0 if s <= 0.0 else 0.5 * (1.0 + math.cos(math.pi * s)) if s < 1.0 else 0.0)
+    return np.array(shape) @ bumps[:, 3:]
 
 
 def bump_force_rate_bound(bumps):
