@@ -25,7 +25,10 @@ the paper bounds by ``reference_envelope`` ``D̄`` (eq.errorset).
 **Force.** ``max_force_over_bound = max_{t,i} |f_i(t)| - f̄_i`` for a design with a force
 bound ``f̄`` (eq.A2cond): how far the applied force exceeded the design's assumption. The
 maximum is the profile's own over ``[0, T]``
-(:func:`~safeadmit_drake.input_timing.peak_force`), not that of the steps.
+(:func:`~safeadmit_drake.input_timing.peak_force`), not that of the steps. With the
+observer's estimate as the controller's force (``control.force_input: observer``),
+``max_force_estimate_over_bound = max_{t,i} |f̂_i(t)| - f̄_i`` over the step ends: the bound
+the design needs is on ``f̂``, which lags ``f`` and adds what the observer misattributes.
 
 **Control.** ``rms_control = sqrt(∫‖τ‖² dt / T)`` of the joint torque ``τ``,
 ``max_control = max_{t,j} |τ_j|`` over the step ends;
@@ -288,6 +291,10 @@ def _figures(result, scenario):
         # f̄ of eq.A2cond is a design assumption; the run applies whatever force its scenario says.
         over = peak_force(scenario.force, result.sim_time_s) - force_bound
         summary["max_force_over_bound"] = float(np.max(over))
+        if "force_estimate" in signals:
+            # The observer's f̂ drives the reference model, so f̄ must bound |f̂| too (docs/architecture.md).
+            estimate_over = np.max(np.abs(signals["force_estimate"]), axis=0) - force_bound
+            summary["max_force_estimate_over_bound"] = float(np.max(estimate_over))
     if result.switch_events:
         summary["max_abs_guard_at_switch"] = float(max(abs(event.guard) for event in result.switch_events))
     if "clip_count" in signals:

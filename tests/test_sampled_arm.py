@@ -89,6 +89,14 @@ def test_the_observer_lags_the_push_by_its_time_constant_and_the_arm_stays_in_it
     assert summary["force_estimate_max_error"] <= rate * (1.0 / control.observer_gain + control.period)
     assert 0 < summary["force_estimate_rms_error"] < summary["force_estimate_max_error"]
     assert summary["force_estimate_lag_s"] == pytest.approx(1.0 / control.observer_gain, abs=0.01)
+    # f̂ is what drives the reference model, so its excess over f̄ is reported beside the force's:
+    # a convex average of the recent force (a first-order lag) plus the estimate's error.
+    f_hat = result.step_signals["force_estimate"]
+    over_bound = np.max(np.abs(f_hat), axis=0) - np.asarray(scenario.proposed.force_bound)
+    assert summary["max_force_estimate_over_bound"] == pytest.approx(np.max(over_bound))
+    assert summary["max_force_estimate_over_bound"] <= summary["max_force_over_bound"] + summary[
+        "force_estimate_max_error"
+    ]
 
 
 @pytest.mark.parametrize(
