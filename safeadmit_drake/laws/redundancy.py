@@ -46,6 +46,8 @@ is raised. Since ``M`` is positive definite, ``J M⁻¹ Jᵀ`` is singular
 exactly when ``J`` is.
 """
 
+import math
+
 import numpy as np
 from scipy.linalg import blas, lapack
 
@@ -278,12 +280,15 @@ def redundant_joint_acceleration(
 
 
 def _axis_sine_and_angle(rotation, reference):
-    """``(sin θ · a, θ)`` of ``R R₀ᵀ``, ``θ`` by atan2 of sine and cosine: accurate at any angle."""
-    relative = np.asarray(rotation, dtype=float) @ np.asarray(reference, dtype=float).T
-    skew = 0.5 * np.array(
-        [relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0], relative[1, 0] - relative[0, 1]]
-    )
-    return skew, float(np.arctan2(np.linalg.norm(skew), 0.5 * (np.trace(relative) - 1.0)))
+    """``(sin θ · a, θ, sin θ)`` of ``R R₀ᵀ``, ``θ`` by atan2 of sine and cosine: accurate at any angle.
+
+    In Python floats after the one product: a controller evaluates it at every sample.
+    """
+    relative = (np.asarray(rotation, dtype=float) @ np.asarray(reference, dtype=float).T).tolist()
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = relative
+    x, y, z = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)
+    sine = math.sqrt(x * x + y * y + z * z)
+    return np.array([x, y, z]), math.atan2(sine, 0.5 * (r00 + r11 + r22 - 1.0)), sine
 
 
 def rotation_angle(rotation, reference):
@@ -305,8 +310,7 @@ def rotation_error(rotation, reference):
     rotation, reference : (3, 3) array_like
         ``R`` and ``R₀``.
     """
-    skew, angle = _axis_sine_and_angle(rotation, reference)
-    sine = np.linalg.norm(skew)
+    skew, angle, sine = _axis_sine_and_angle(rotation, reference)
     return skew if sine < 1e-12 else skew * (angle / sine)
 
 
