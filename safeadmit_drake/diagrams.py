@@ -23,6 +23,7 @@ from pydrake.systems.primitives import Adder, LogVectorOutput
 from safeadmit_drake.arms import make_arm
 from safeadmit_drake.arms.urdf_arm import TASK_FRAME
 from safeadmit_drake.controllers import controller_module
+from safeadmit_drake.drivers import DrakePlant
 from safeadmit_drake.environment import (
     DiagramHandles,
     Environment,
@@ -56,20 +57,25 @@ def validate_scenario(scenario):
     """
     arm = _checked_arm(scenario)
     for name in scenario.controllers:
-        _controller_adder(name, arm, scenario)
+        controller_adder(name, arm, scenario)
         controller_module(name).design(scenario)
 
 
 def _checked_arm(scenario):
     """The scenario's arm, after the field domains and before the checks every design shares."""
     check_scenario(scenario)  # field domains first, so the arm is made from finite values
+    if not isinstance(scenario.driver, DrakePlant):
+        raise ScenarioError(
+            "driver", f"this scenario drives a robot (!{type(scenario.driver).__name__}): run it with "
+            "`safeadmit drive`, or set driver: !DrakePlant {} to simulate it"
+        )
     arm = make_arm(scenario)
     validate_common(scenario)
     validate_control(scenario, arm)
     return arm
 
 
-def _controller_adder(name, arm, scenario):
+def controller_adder(name, arm, scenario):
     """The ``add_sampled``, ``add_sampled_arm`` or ``add_continuous`` of controller ``name`` for ``arm``."""
     module = controller_module(name)
     if not arm.sampled:
@@ -104,7 +110,7 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
     """
     controller_module(controller)  # an unknown name is the first error
     arm = _checked_arm(scenario)
-    add_controller = _controller_adder(controller, arm, scenario)
+    add_controller = controller_adder(controller, arm, scenario)
     if arm.sampled:
         return build_single_link_diagram(scenario, controller, arm, add_controller)
     return _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat)

@@ -97,26 +97,39 @@ def _validate_safety(scenario, arm):
 def add_sampled_arm_environment(builder, scenario, arm, plant, force, initial_positions):
     """``(env, observer, limiter)``: the :class:`SampledArmEnvironment` of ``plant`` and its parts.
 
-    ``observer`` is None with a sensor, ``limiter`` (the :class:`TorqueLimiter`, whose
-    input is ``env.actuation``) without ``safety.enabled``. ``force`` is the scenario's
-    interaction force source. Once the controller is added, :func:`connect_safety_layer`
-    feeds the observer and adds the monitor.
+    The plant's state split into q and v for :func:`add_sampled_arm_loop`; ``force`` is the
+    scenario's interaction force source.
     """
-    control = scenario.control
     joints = builder.AddNamedSystem(
         "joint_state", Demultiplexer([plant.num_positions(), plant.num_velocities()])
     )
     builder.Connect(plant.get_state_output_port(), joints.get_input_port())
+    return add_sampled_arm_loop(
+        builder, scenario, arm, joints.get_output_port(0), joints.get_output_port(1),
+        force.get_output_port(), plant.get_actuation_input_port(), initial_positions,
+    )
+
+
+def add_sampled_arm_loop(builder, scenario, arm, positions, velocities, sensor, actuation, initial_positions):
+    """``(env, observer, limiter)``: the observer and limiter between an arm's joints and its motors.
+
+    ``positions`` and ``velocities`` are the output ports of the measured q and v,
+    ``sensor`` that of the human's force as a sensor measures it (unused with the observer),
+    ``actuation`` the input port of the arm's torque: the plant's, or a driver's. ``observer``
+    is None with a sensor, ``limiter`` (the :class:`TorqueLimiter`, whose input is
+    ``env.actuation``) without ``safety.enabled``. Once the controller is added,
+    :func:`connect_safety_layer` feeds the observer and adds the monitor.
+    """
+    control = scenario.control
     model = arm.task_model(initial_positions)
-    observer, feedback = None, force.get_output_port()
+    observer, feedback = None, sensor
     if control.force_input == "observer":
         observer = builder.AddNamedSystem(
             "momentum_observer", MomentumObserver(model, control.observer_gain, control.period)
         )
-        builder.Connect(joints.get_output_port(0), observer.GetInputPort("measured_positions"))
-        builder.Connect(joints.get_output_port(1), observer.GetInputPort("measured_velocities"))
+        builder.Connect(positions, observer.GetInputPort("measured_positions"))
+        builder.Connect(velocities, observer.GetInputPort("measured_velocities"))
         feedback = observer.GetOutputPort("force_estimate")
-    actuation = plant.get_actuation_input_port()
     limiter = None
     if scenario.safety.enabled:
         limiter = _add_torque_limiter(builder, scenario.safety, model, initial_positions, control.period)
@@ -125,8 +138,8 @@ def add_sampled_arm_environment(builder, scenario, arm, plant, force, initial_po
     env = SampledArmEnvironment(
         arm=arm,
         task_model=model,
-        measured_positions=joints.get_output_port(0),
-        measured_velocities=joints.get_output_port(1),
+        measured_positions=positions,
+        measured_velocities=velocities,
         force=feedback,
         actuation=actuation,
         initial_positions=initial_positions,

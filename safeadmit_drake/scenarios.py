@@ -15,6 +15,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from safeadmit_drake.arms.config import ArmConfig, SingleLinkArm, UrdfArm
 from safeadmit_drake.controllers import CONTROLLER_NAMES, controller_module
+from safeadmit_drake.drivers import DrakePlant, DriverConfig
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.safety_limits import FR3_TORQUE_LIMIT, FR3_TORQUE_RATE_LIMIT
 from safeadmit_drake.scenario_domains import (
@@ -164,6 +165,8 @@ class _ScenarioFields:
 
     ``control`` runs a URDF arm's controller continuous or sampled
     (:class:`ControlConfig`), ``safety`` is its safety layer (:class:`SafetyConfig`).
+    ``driver`` is what the controller drives (:mod:`safeadmit_drake.drivers`): the arm
+    simulated in Drake (``!DrakePlant {}``, the default) or a Franka arm (``!FrankaArm``).
     ``simulator`` is Drake's ``SimulatorConfig`` (integrator and its accuracy).
     ``witness_accuracy`` is the context accuracy that sets the
     witness isolation window, ``0.01 × witness_accuracy`` seconds (null: the
@@ -188,6 +191,7 @@ class _ScenarioFields:
     hardware: HardwareConfig = dataclasses.field(default_factory=HardwareConfig)
     control: ControlConfig = dataclasses.field(default_factory=ControlConfig)
     safety: SafetyConfig = dataclasses.field(default_factory=SafetyConfig)
+    driver: DriverConfig = dataclasses.field(default_factory=DrakePlant)
     simulator: SimulatorConfig = dataclasses.field(
         default_factory=lambda: SimulatorConfig(
             integration_scheme="runge_kutta3", accuracy=1e-3, max_step_size=0.1

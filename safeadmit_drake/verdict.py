@@ -175,3 +175,16 @@ def failed_run():
     """The :class:`Verdict` of a run that did not complete: no evidence either way."""
     return Verdict("inconclusive", None, "failed run", "the run did not complete")
 
+
+
+def robot_log(value, unit="m"):
+    """The :class:`Verdict` of a robot's log whose max h is ``value``: no integration error to bound.
+
+    The positions are the robot's measured joints through the controller's model, once per
+    packet, with ``ξ`` between packets their Hermite interpolant (as a run's steps); the
+    model's own kinematic error is not bounded here.
+    """
+    verdict = judge(value, 0.0)
+    if verdict == "inconclusive":
+        verdict = "unsafe"  # on the boundary: the measured hand reached the wall
+    return Verdict(verdict, 0.0, "robot log", f"max h = {value:.6g} {unit} of the measured joint positions")
