@@ -12,6 +12,9 @@ import time
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenarios import applied_settings, load_scenario, scenario_names
 
+PUSH_SOURCES = ("scenario", "meshcat")
+"""The values of ``--push``: the scenario's force, or a person's in the browser."""
+
 
 def _parser():
     parser = argparse.ArgumentParser(
@@ -37,6 +40,11 @@ def _parser():
     )
     run.add_argument("--record", default=None, metavar="FILE.html", help="save the Meshcat animation as HTML")
     run.add_argument(
+        "--push", choices=PUSH_SOURCES, default="scenario",
+        help="the human's force: the scenario's (default), or meshcat: sliders or a gamepad in the browser, "
+        "at real time (with --meshcat)",
+    )
+    run.add_argument(
         "--overwrite",
         action="store_true",
         help="write into a folder that holds files no run wrote, beside them (they are kept)",
@@ -47,6 +55,35 @@ def _parser():
         default=None,
         help="simulate the controllers in this many local processes, 1 to the number of cores, and draw "
         "the figures in as many more at the lowest priority (default 1: one after another in this process)",
+    )
+    drive = commands.add_parser(
+        "drive", help="drive a Franka Research 3 (or its stand-in) with a scenario's controller, and write "
+        "the same results as run"
+    )
+    drive.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
+    drive.add_argument("--robot", default=None, metavar="HOST", help="the robot's address (driver.hostname)")
+    drive.add_argument(
+        "--stand-in", action="store_true",
+        help="start franky-sim's FR3 on a free loopback address as the robot, and stop it at the end",
+    )
+    drive.add_argument("--duration", type=float, default=None, help="seconds of robot time")
+    drive.add_argument("--out", default=None, help="output folder (default results/SCENARIO-drive)")
+    drive.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
+    drive.add_argument(
+        "--set", dest="overrides", action="append", default=[], metavar="PATH=VALUE",
+        help="override one field, e.g. driver.max_cycle_time=0.01 (repeatable)",
+    )
+    drive.add_argument(
+        "--controller", default=None, help="the controller to run (default: the scenario's first)"
+    )
+    drive.add_argument(
+        "--push", choices=PUSH_SOURCES, default="scenario",
+        help="the human's force on the stand-in: the scenario's (default), or meshcat: added from sliders or "
+        "a gamepad in the browser",
+    )
+    drive.add_argument(
+        "--overwrite", action="store_true",
+        help="write into a folder that holds files no run wrote, beside them (they are kept)",
     )
     sweep = commands.add_parser("sweep", help="run a scenario over a grid of field values")
     sweep.add_argument("scenario", help="a name from `safeadmit list`, or a scenario YAML file")
@@ -144,7 +181,11 @@ def _run(args):
     if workers > 1 and (args.meshcat or args.record):
         raise ScenarioError("--workers", "runs the controllers in other processes; leave it out with "
                             "--meshcat or --record")
+    if args.push == "meshcat" and not args.meshcat:
+        raise ScenarioError("--push", "meshcat pushes from the browser: add --meshcat")
     scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
+    if args.push == "meshcat":
+        scenario.simulator.target_realtime_rate = 1.0  # a person pushes at the pace of the arm
     validate_scenario(scenario)  # every controller, before any run; each run builds its diagram once
     out = pathlib.Path(args.out) if args.out else default_folder(scenario.name)
     if args.record:
@@ -191,10 +232,15 @@ def _run_here(scenario, writer, args):
     from safeadmit_drake.simulate import simulate
 
     meshcat = _start_meshcat(scenario, args)
+    push = None
+    if args.push == "meshcat":
+        from safeadmit_drake.meshcat_push import MeshcatPush
+
+        push = MeshcatPush(meshcat, scenario.arm.task_axes)
     failures = []
     for controller in scenario.controllers:
         print(f"running {scenario.name}: {controller} ({scenario.duration:g} s) ...", flush=True)
-        result = simulate(scenario, controller, meshcat=meshcat)
+        result = simulate(scenario, controller, meshcat=meshcat, push=push)
         writer.add(result)
         if result.failure is not None:
             failures.append((controller, result.failure))
@@ -227,6 +273,73 @@ def _save_recording(meshcat, record, controller, count):
     from safeadmit_drake.visualization import save_static_html
 
     print(f"wrote {save_static_html(meshcat, _recording_path(record, controller, count))}")
+
+
+def _drive(args):
+    """Drive the robot, or its stand-in, through one motion; 0 when it completed, 1 when it was ended."""
+    import contextlib
+    import tempfile
+
+    from safeadmit_drake.drivers import FrankaArm, is_loopback, validate_franka
+    from safeadmit_drake.franka_driver import FrankaDriver
+    from safeadmit_drake.reporting import RunWriter, format_table
+    from safeadmit_drake.results_folder import default_folder
+    from safeadmit_drake.scenarios import dump_scenario
+
+    scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
+    if not isinstance(scenario.driver, FrankaArm):
+        scenario.driver = FrankaArm()  # drive drives a Franka arm: the scenario's entry, or the defaults
+    driver = scenario.driver
+    if args.stand_in and args.robot:
+        raise ScenarioError("--stand-in", "starts its own robot on a loopback address: leave out --robot")
+    if args.robot:
+        driver.hostname = args.robot
+    if not args.stand_in and not driver.hostname:
+        raise ScenarioError("--robot", "name the robot's address, or pass --stand-in")
+    real = not args.stand_in and not is_loopback(driver.hostname)
+    validate_franka(scenario, driver, real)
+    if real and args.push == "meshcat":
+        raise ScenarioError("--push", "a person pushes a real robot by hand; meshcat pushes the stand-in")
+    controller = args.controller or scenario.controllers[0]
+    out = pathlib.Path(args.out) if args.out else default_folder(f"{scenario.name}-drive")
+    scenario.controllers = [controller]
+    franka = FrankaDriver(scenario, controller, real=real)  # the diagram built before anything moves
+    settings = applied_settings(args.scenario, args.config, args.overrides, args.duration)
+    with contextlib.ExitStack() as stack:
+        writer = stack.enter_context(RunWriter(out, scenario, overwrite=args.overwrite, settings=settings))
+        if args.push == "meshcat":
+            from safeadmit_drake.meshcat_push import MeshcatPush
+            from safeadmit_drake.visualization import start_meshcat
+
+            meshcat = start_meshcat()
+            print(f"Meshcat: {meshcat.web_url()}", flush=True)
+            franka.push = MeshcatPush(meshcat, scenario.arm.task_axes)
+        if args.stand_in:
+            from safeadmit_drake.stand_in import StandIn
+
+            folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="safeadmit-stand-in-"))
+            scenario_file = pathlib.Path(folder) / "scenario.yaml"
+            scenario_file.write_text(dump_scenario(scenario))
+            franka.stand_in = stack.enter_context(StandIn(scenario_file, franka.built.initial_positions))
+            driver.hostname = franka.stand_in.hostname
+            print(f"stand-in: franky-sim's FR3 at {driver.hostname} (process {franka.stand_in.pid})",
+                  flush=True)
+        print(f"driving {driver.hostname}: {scenario.name}, {controller} ({scenario.duration:g} s of robot "
+              "time) ...", flush=True)
+        result = franka.run()
+        writer.add(result)
+        writer.finish()
+    run = writer.summary["runs"][controller]
+    print(format_table([(controller, run)]), end="")
+    print(f"{controller}: {run['verdict']} ({run['verdict_reason']})")
+    figures = result.figures
+    print(f"{figures['driver_cycles']} cycles of robot time, {figures['driver_cycles_per_wall_second']:.0f} "
+          "cycles per wall second")
+    print(f"wrote {writer.out}/summary.json")
+    if result.failure is not None:
+        print(f"safeadmit: error: the motion was ended: {result.failure}", file=sys.stderr)
+        return 1
+    return 0
 
 
 def _sweep(args):
@@ -397,6 +510,8 @@ def main(argv=None):
             return _sweep(args)
         if args.command == "verify":
             return _verify(args)
+        if args.command == "drive":
+            return _drive(args)
         return _run(args)
     except ScenarioError as error:
         print(f"safeadmit: error: {error}", file=sys.stderr)

@@ -40,6 +40,7 @@ from safeadmit_drake.sampled_arm_diagram import (
 from safeadmit_drake.scenario_domains import check_scenario
 from safeadmit_drake.single_link_diagram import build_single_link_diagram
 from safeadmit_drake.systems.end_effector_force import EndEffectorForce
+from safeadmit_drake.systems.meshcat_push_force import MeshcatPushForce
 from safeadmit_drake.validation import validate_common
 from safeadmit_drake.visualization import add_meshcat_visualization, exclude_self_collisions
 
@@ -91,12 +92,14 @@ def controller_adder(name, arm, scenario):
     return module.add_sampled
 
 
-def build_diagram(scenario, controller="proposed", meshcat=None):
+def build_diagram(scenario, controller="proposed", meshcat=None, push=None):
     """Build the closed loop of ``scenario`` with the named controller.
 
     With a ``meshcat``, the plant gets a SceneGraph and the diagram a
     :class:`~safeadmit_drake.visualization.MeshcatView` of the arm and its
-    safe box (``handles.view``).
+    safe box (``handles.view``). With a ``push`` (a :class:`~safeadmit_drake.meshcat_push.MeshcatPush`,
+    a URDF arm only) the human's force is a
+    :class:`~safeadmit_drake.systems.meshcat_push_force.MeshcatPushForce` in place of the scenario's.
 
     Returns
     -------
@@ -112,11 +115,13 @@ def build_diagram(scenario, controller="proposed", meshcat=None):
     arm = _checked_arm(scenario)
     add_controller = controller_adder(controller, arm, scenario)
     if arm.sampled:
+        if push is not None:
+            raise ScenarioError("--push", "pushes the hand of a URDF arm; the single link has its own force")
         return build_single_link_diagram(scenario, controller, arm, add_controller)
-    return _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat)
+    return _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat, push)
 
 
-def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat):
+def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat, push=None):
     builder = DiagramBuilder()
     if meshcat is None:
         plant = builder.AddNamedSystem("plant", MultibodyPlant(0.0))
@@ -130,7 +135,10 @@ def _build_continuous_diagram(scenario, controller, arm, add_controller, meshcat
     plant.SetDefaultPositions(q0)
 
     m = len(scenario.desired_position)
-    force = add_interaction_force(builder, scenario.force)
+    if push is None:
+        force = add_interaction_force(builder, scenario.force)
+    else:
+        force = builder.AddNamedSystem("interaction_force", MeshcatPushForce(push, m))
     disturbance = add_disturbance(builder, scenario.disturbance, m)
     total = builder.AddNamedSystem("total_end_effector_force", Adder(2, m))
     applied = builder.AddNamedSystem("end_effector_force", EndEffectorForce(plant, TASK_FRAME, arm.axes))

@@ -1,11 +1,14 @@
 """Drive a Franka Research 3 through its protocol: the controller diagram in ``pylibfranka``'s torque loop.
 
 Each cycle ``k`` of the loop reads the robot's state packet (``readOnce``), whose time
-stamp gives the robot time ``t_k``; the :class:`~safeadmit_drake.controller_diagram.ControllerLoop`
-advances the controller diagram to ``t_k`` with the packet's ``q_k`` and ``dq_k`` and
-returns ``τ̄_k``; the driver sends ``τ̄_k − g(q_k)`` (``writeOnce``), since the robot adds
-the gravity torque of its own model to every command. Every cycle is logged, so the run's
-figures, summary and verdict are those of ``safeadmit run`` computed on the robot's log.
+stamp gives the robot time ``t_k``, counted from the packet answering the motion's first
+command (a hold: no torque beyond the robot's own gravity compensation, sent at once, so that
+the first controlled packet does not wait for the first cycle's computation); the
+:class:`~safeadmit_drake.controller_diagram.ControllerLoop` advances the controller diagram
+to ``t_k`` with the packet's ``q_k`` and ``dq_k`` and returns ``τ̄_k``; the driver sends
+``τ̄_k − g(q_k)`` (``writeOnce``), since the robot adds the gravity torque of its own model
+to every command. Every cycle is logged, so the run's figures, summary and verdict are
+those of ``safeadmit run``, computed on the robot's log.
 
 **The watchdog** ends the motion, in the cycle that finds it, on:
 
@@ -117,6 +120,8 @@ class FrankaDriver:
         self._warm_up(np.asarray(state.q), period)
         try:
             control = robot.start_torque_control()
+            control.readOnce()
+            control.writeOnce(pylibfranka.Torques([0.0] * 7))  # the hold: the motion's time starts after it
             state, _ = control.readOnce()
         except (pylibfranka.FrankaException, RuntimeError) as error:
             raise ScenarioError(

@@ -93,7 +93,7 @@ class SimulationResult:
             np.savez_compressed(stream, time=self.time, **self.signals)
 
 
-def simulate(scenario, controller="proposed", meshcat=None):
+def simulate(scenario, controller="proposed", meshcat=None, push=None):
     """Simulate ``scenario`` with the named controller for ``scenario.duration`` s.
 
     The Simulator uses ``scenario.simulator`` (Drake's ``SimulatorConfig``).
@@ -108,7 +108,9 @@ def simulate(scenario, controller="proposed", meshcat=None):
     inputs need (in fixed-step mode the step stays the scenario's). With a
     ``meshcat``, the arm and its safe box are drawn in it while the run goes, and the run is
     published to it as an animation
-    (:func:`safeadmit_drake.visualization.save_static_html` saves it).
+    (:func:`safeadmit_drake.visualization.save_static_html` saves it). With a ``push``
+    (a :class:`~safeadmit_drake.meshcat_push.MeshcatPush`) the human's force is the one a person
+    sets in the browser, and no check run can repeat it.
 
     The run's :class:`~safeadmit_drake.verdict.Verdict` is in
     ``result.verdict``; when its max h lies within the error bound of the
@@ -122,13 +124,15 @@ def simulate(scenario, controller="proposed", meshcat=None):
         From the design, before anything is simulated. A run that fails
         after it started returns with ``failure`` set instead.
     """
-    result = _simulate_once(scenario, controller, meshcat)
+    result = _simulate_once(scenario, controller, meshcat, push)
     value = max_constraint(result, scenario)[0] if result.failure is None else math.nan
     if not math.isfinite(value):
         result.verdict = failed_run()
         return result
 
     def rerun(check):
+        if push is not None:
+            return None, "a push from the browser cannot be run again", 0, 0.0
         try:
             checked = _simulate_once(check, controller)
         except ScenarioError as error:  # the check run's steps exceed max_steps
@@ -141,9 +145,9 @@ def simulate(scenario, controller="proposed", meshcat=None):
     return result
 
 
-def _simulate_once(scenario, controller, meshcat=None):
+def _simulate_once(scenario, controller, meshcat=None, push=None):
     """One run of ``scenario`` at its own settings, without a verdict (see :func:`simulate`)."""
-    diagram, handles = build_diagram(scenario, controller, meshcat=meshcat)
+    diagram, handles = build_diagram(scenario, controller, meshcat=meshcat, push=push)
     simulator = Simulator(diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()

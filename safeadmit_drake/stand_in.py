@@ -12,8 +12,10 @@ Differences from ``franky-sim -s mujoco`` (its :class:`~franky_sim.SimulationSer
   robot time advances 1 ms per packet however long its cycle takes (franky-sim's own loop steps
   on at 1 kHz and the client would see gaps). Before that, and between motions, it runs at
   1 kHz of wall time, holding the arm as franky-sim does.
-- **The human's force.** From the first command on, the scenario's interaction force plus its
-  disturbance (the same systems as in Drake, at the same robot time ``t_k = k × 1 ms``) push the
+- **The human's force.** The first command of a motion is the driver's hold
+  (:mod:`safeadmit_drake.franka_driver`); from the second on, the scenario's interaction force
+  plus its disturbance (the same systems as in Drake, at the driver's robot time
+  ``t_k = k × 1 ms`` counted from the packet answering the hold) push the
   hand's TCP through MuJoCo's ``xfrc_applied``, held over each 1 ms step, plus the latest
   force received as three little-endian doubles on the UDP port ``PUSH_PORT`` (a Meshcat push).
 - **Its start.** The arm starts at ``--initial-positions`` (the scenario's q0).
@@ -151,18 +153,20 @@ class _Server:
                     select.select([sock], [], [], 0.1)
                 continue
             self._new_command = False
-            t = None if self._steps is None else self._steps * STEP
+            t = None if self._steps is None else (self._steps - 1) * STEP  # the first command: a hold
             if t is not None and self._silent_at is not None and t >= self._silent_at - 1e-9:
                 while True:  # alive, listening, never answering
                     time.sleep(1.0)
-            if t is not None:
+            if t is not None and t >= 0.0:
                 self._apply_force(t)
             self._server.sim.step()
             if t is not None:
                 self._steps += 1
                 if self._skip_state_at is not None and abs(t - self._skip_state_at) < 0.5 * STEP:
-                    self._apply_force(self._steps * STEP)
-                    self._server.sim.step()  # a state never sent: the client sees 2 ms pass
+                    self._rs.process_commands()  # the last command again (none new: the client waits)
+                    self._apply_force((self._steps - 1) * STEP)
+                    self._server.sim.step()
+                    self._rs._FrankaServer__message_id += 1  # a state lost: the client sees 2 ms pass
                     self._steps += 1
             self._rs.send_state()
             if t is None:
