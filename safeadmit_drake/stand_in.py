@@ -19,6 +19,14 @@ Differences from ``franky-sim -s mujoco`` (its :class:`~franky_sim.SimulationSer
   hand's TCP through MuJoCo's ``xfrc_applied``, held over each 1 ms step, plus the latest
   force received as three little-endian doubles on the UDP port ``PUSH_PORT`` (a Meshcat push).
 - **Its start.** The arm starts at ``--initial-positions`` (the scenario's q0).
+- **Its joints** (``--joints``): ``scenario`` (the default) gives MuJoCo's seven arm joints the
+  friction and damping of the scenario's model, as Drake simulates it: the URDF's viscous
+  damping and no Coulomb friction (``frictionloss``), which Drake's ``MultibodyPlant``
+  ignores; ``franky-sim`` keeps franky-sim's friction of 0.25 to 1.14 N m and damping of
+  0.21 N m s, nearer a real arm's, whose friction holds a hand pushed by a few newtons still.
+  Either way the joints keep franky-sim's rotor inertia (``armature``, 0.074 to 0.195 kg m²),
+  which the scenario's model lacks: without it franky-sim's holding gains are unstable at
+  its 1 ms step.
 - **Faults to test a driver's watchdog**: ``--skip-state-at T`` steps twice without sending the
   state between (a lost packet: a 2 ms gap of robot time), ``--silent-at T`` stops sending
   states and answering (a connection lost) at robot time ``T``.
@@ -44,6 +52,9 @@ READY = "ready"
 TCP_OFFSET = (0.0, 0.0, 0.1034)
 """The TCP (``fr3_hand_tcp``) in the hand's frame (m), as franky-sim's URDF places it."""
 
+JOINTS = ("scenario", "franky-sim")
+"""The values of ``--joints``: the scenario model's joint dynamics, or franky-sim's."""
+
 STEP = 1e-3
 """The simulator's step and the robot's packet period (s)."""
 
@@ -63,7 +74,8 @@ def _task_axes_matrix(axes):
 class _Server:
     """One lockstepped FR3 of franky-sim (see the module docstring)."""
 
-    def __init__(self, scenario, hostnames, initial_positions, skip_state_at=None, silent_at=None):
+    def __init__(self, scenario, hostnames, initial_positions, joints="scenario", skip_state_at=None,
+                 silent_at=None):
         import mujoco
         from franky_sim import SimulationServer
         from franky_sim.mujoco_simulator import MujocoSimulator
@@ -86,6 +98,8 @@ class _Server:
         model, data = self._sim.model, self._sim.data
         self._data = data
         self._hand = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "robot0_hand")
+        if joints == "scenario":
+            self._use_scenario_joints(scenario, model, initial_positions)
         from safeadmit_drake.environment import ForceSchedule
 
         self._environment = ForceSchedule(scenario)
@@ -97,6 +111,15 @@ class _Server:
         self._skip_state_at = skip_state_at
         self._silent_at = silent_at
         self._steps = None  # torque-control steps since the motion's first command
+
+    def _use_scenario_joints(self, scenario, model, initial_positions):
+        """The arm's joints with the scenario model's damping and no friction (their armature kept)."""
+        from safeadmit_drake.arms import make_arm
+
+        damping = make_arm(scenario).task_model(np.asarray(initial_positions)).joint_damping()
+        dofs = self._robot._dof_addrs
+        model.dof_frictionloss[dofs] = 0.0
+        model.dof_damping[dofs] = damping[: len(dofs)]
 
     @property
     def hostname(self):
@@ -188,6 +211,7 @@ def _parser():
         "--initial-positions", type=lambda text: [float(q) for q in text.split(",")], required=True,
         metavar="Q1,…,Q7",
     )
+    parser.add_argument("--joints", choices=JOINTS, default="scenario")
     parser.add_argument("--skip-state-at", type=float, default=None, metavar="T")
     parser.add_argument("--silent-at", type=float, default=None, metavar="T")
     return parser
@@ -200,7 +224,9 @@ def main(argv=None):
 
     scenario = load_scenario(args.scenario)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
-    server = _Server(scenario, args.hostnames, args.initial_positions, args.skip_state_at, args.silent_at)
+    server = _Server(
+        scenario, args.hostnames, args.initial_positions, args.joints, args.skip_state_at, args.silent_at
+    )
     try:
         print(f"{READY} {server.hostname} {server.push_port}", flush=True)
         server.serve()
@@ -220,17 +246,21 @@ class StandIn:
     scenario_file : path-like
         The scenario as YAML (:func:`~safeadmit_drake.scenarios.dump_scenario`).
     initial_positions : array_like, shape (7,)
+    joints : {"scenario", "franky-sim"}
+        The joints' dynamics: see the module docstring.
     faults : dict, optional
         ``skip_state_at`` and ``silent_at`` (robot time, s): see the module docstring.
     start_timeout : float
         Seconds to wait for the ``ready`` line.
     """
 
-    def __init__(self, scenario_file, initial_positions, faults=None, start_timeout=60.0, stop_timeout=5.0):
+    def __init__(self, scenario_file, initial_positions, joints="scenario", faults=None, start_timeout=60.0,
+                 stop_timeout=5.0):
         self._command = [
             sys.executable, "-m", "safeadmit_drake.stand_in", str(scenario_file),
             "--hostnames", *free_loopback_hostnames(),
             "--initial-positions=" + ",".join(repr(float(q)) for q in initial_positions),
+            f"--joints={joints}",
         ]
         for name, value in (faults or {}).items():
             self._command.append(f"--{name.replace('_', '-')}={float(value)!r}")

@@ -1,0 +1,181 @@
+"""``safeadmit drive`` on the stand-in: the loop in robot time, the watchdog's faults, a push from Meshcat."""
+
+import importlib.util
+import json
+import os
+import re
+import signal
+import time
+
+import numpy as np
+import pytest
+
+from safeadmit_drake.cli import main
+from safeadmit_drake.metrics import summarize
+from safeadmit_drake.scenarios import dump_scenario, load_scenario
+from safeadmit_drake.systems.sampled_proposed_controller import SampledProposedController
+
+if importlib.util.find_spec("pylibfranka") is None or importlib.util.find_spec("franky_sim") is None:
+    pytest.skip("needs the franka extra (pylibfranka, franky-sim)", allow_module_level=True)
+
+from safeadmit_drake.franka_driver import LOST_CONNECTION, ROBOT_TIME_GAP, STALLED, FrankaDriver  # noqa: E402
+from safeadmit_drake.stand_in import StandIn  # noqa: E402
+
+PERIOD = 1e-3
+PUSH = [[0.35, 0.15, 0.2, 4.0, 3.0, 0.0]]
+"""A push of 4 N along x and 3 N along y, from 0.05 s to 0.65 s (raised-cosine flanks)."""
+PUSHED = ["driver=!FrankaArm {}", "force.profile=bumps", f"force.bumps={PUSH}", "disturbance.enabled=false"]
+FAULT_AT = 0.2
+"""The robot time (s) at which each fault is injected."""
+
+
+def _drive(tmp_path, scenario, faults=None, push=None):
+    """The result of driving ``scenario`` on a stand-in (with ``faults``), the stand-in's process."""
+    driver = FrankaDriver(scenario)
+    path = tmp_path / "scenario.yaml"
+    path.write_text(dump_scenario(scenario))
+    with StandIn(path, driver.built.initial_positions, faults=faults) as stand:
+        scenario.driver.hostname = stand.hostname
+        driver.stand_in = stand
+        driver.push = None if push is None else (lambda: push(stand, driver))
+        return driver.run(), stand.process
+
+
+def test_the_stand_in_runs_the_controller_once_per_packet_and_keeps_the_pushed_hand_in_its_box(tmp_path):
+    scenario = load_scenario("fr3-box", overrides=PUSHED, duration=1.0)
+    result, process = _drive(tmp_path, scenario)
+    assert process.poll() is not None  # stopped at the end
+    assert result.failure is None
+    # One cycle per packet, 1 ms of robot time each, whatever the wall time of a cycle.
+    np.testing.assert_allclose(result.step_time, np.arange(1001) * PERIOD, rtol=0, atol=1e-12)
+    summary = summarize(result, scenario)
+    assert summary["status"] == "completed" and summary["verdict"] == "safe"
+    assert summary["max_constraint_value"] < 0
+    assert summary["driver_cycles"] == 1001
+    E = result.step_signals["task_state"]
+    assert E[-1, 0] > 5e-3 and E[-1, 1] > 5e-3  # pushed along +x and +y: the hand moved
+    # The torque sent meets the FR3's rate limit at every packet (τ̇_max T = 1 N m); the record at
+    # a packet is the torque held up to it, the first one's precedes the first update.
+    applied = result.step_signals["actuation"][1:]
+    assert np.max(np.abs(np.diff(applied, axis=0))) <= 1000.0 * PERIOD + 1e-9
+    # The observer sees the push on the stand-in. Its estimate's peak is above the push's, by at
+    # most 3/4 of it here (measured: 1.5): MuJoCo's joints have rotor inertia (armature, 0.074 to
+    # 0.195 kg m²) that the controller's model lacks, so the torque that accelerates it is read
+    # as more push while the hand speeds up; after the push it returns to the standing phantom
+    # force of the two gravity models (below 0.4 N, benchmarks/bench_drive.py).
+    estimate, force = result.step_signals["force_estimate"], result.step_signals["interaction_force"]
+    assert np.max(force[:, 0]) == pytest.approx(4.0)
+    assert 4.0 <= np.max(estimate[:, 0]) <= 1.75 * 4.0
+    assert np.all(np.abs(estimate[-1]) < 0.4)
+
+
+def _nan_torque_from(monkeypatch, after):
+    update = SampledProposedController._update
+
+    def faulty(self, context, state):
+        status = update(self, context, state)
+        if context.get_time() >= after - 1e-9:
+            state.get_mutable_discrete_state().set_value(self._torque, np.full(7, np.nan))
+        return status
+
+    monkeypatch.setattr(SampledProposedController, "_update", faulty)
+
+
+def _kill_at(stand, driver):
+    if len(driver.cycle_times) >= round(FAULT_AT / PERIOD):  # at the cycle of t = FAULT_AT
+        os.kill(stand.pid, signal.SIGKILL)
+    return np.zeros(3)
+
+
+def _stall_at(stand, driver):
+    if len(driver.cycle_times) == round(FAULT_AT / PERIOD):
+        time.sleep(0.08)
+    return np.zeros(3)
+
+
+@pytest.mark.parametrize(
+    "fault, faults, push, message, detected",
+    [
+        ("a lost packet", {"skip_state_at": FAULT_AT}, None, ROBOT_TIME_GAP, FAULT_AT + 2 * PERIOD),
+        ("a robot gone silent", {"silent_at": FAULT_AT}, None, LOST_CONNECTION, FAULT_AT),
+        ("a killed stand-in", None, _kill_at, LOST_CONNECTION, FAULT_AT),
+        ("a stalled controller", None, _stall_at, STALLED, FAULT_AT),
+        ("a NaN torque", None, None, "safety_monitor: the commanded torque of joint 0 is nan",
+         FAULT_AT + PERIOD),
+    ],
+)
+def test_each_fault_ends_the_motion_within_one_cycle_with_its_message_and_the_log_kept(
+    tmp_path, monkeypatch, fault, faults, push, message, detected
+):
+    if fault == "a NaN torque":
+        _nan_torque_from(monkeypatch, FAULT_AT)
+    scenario = load_scenario("fr3-box", overrides=[*PUSHED, "driver.max_cycle_time=0.05"], duration=1.0)
+    result, _ = _drive(tmp_path, scenario, faults, push)
+    assert result.failure is not None and message in result.failure.reason
+    assert result.failure.reason.startswith("watchdog:")
+    # Found at the first packet that shows it: the one after a lost packet, the next sample
+    # for a torque the monitor checks once it was held; the cycle of the fault otherwise.
+    assert result.failure.time == pytest.approx(detected, abs=1e-9)
+    # The log runs up to the last cycle before the motion was ended.
+    assert result.step_time[-1] == pytest.approx(FAULT_AT, abs=1e-9)
+    assert result.step_signals["task_state"].shape[0] == result.step_time.size
+    summary = summarize(result, scenario)
+    assert summary["status"] == "failed" and summary["verdict"] == "inconclusive"
+
+
+def test_drive_writes_the_runs_files_and_exits_1_when_the_motion_is_ended(tmp_path, monkeypatch, capsys):
+    _nan_torque_from(monkeypatch, 0.1)
+    out = tmp_path / "out"
+    status = main(["drive", "fr3-box", "--stand-in", "--duration", "0.3", "--out", str(out)])
+    captured = capsys.readouterr()
+    assert status == 1
+    assert "the motion was ended: watchdog: safety_monitor" in captured.err
+    pid = int(re.search(r"\(process (\d+)\)", captured.out).group(1))
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)  # the stand-in was stopped
+    run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
+    assert run["status"] == "failed" and run["failure_time"] == pytest.approx(0.101)
+    with np.load(out / "proposed.npz") as log:
+        assert log["time"][-1] == pytest.approx(0.101) and log["task_state"].shape[1] == 6
+
+
+@pytest.mark.parametrize(
+    "argv, field",
+    [
+        (["drive", "fr3-box", "--robot", "10.11.12.13"], "driver.max_cycle_time"),
+        (["drive", "fr3-box", "--robot", "10.11.12.13", "--set", "driver=!FrankaArm {max_cycle_time: 0.0009}",
+          "--push", "meshcat"], "--push"),
+        (["drive", "fr3-box", "--stand-in", "--set", "safety.enabled=false"], "safety.enabled"),
+        (["drive", "fr3-box", "--stand-in", "--robot", "127.0.0.1"], "--stand-in"),
+        (["run", "fr3-box", "--set", "driver=!FrankaArm {hostname: 127.0.0.1}"], "driver"),
+    ],
+)
+def test_the_watchdog_and_the_safety_layer_cannot_be_loosened_on_a_real_robot(argv, field, tmp_path, capsys):
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    assert capsys.readouterr().err.startswith(f"safeadmit: error: {field}:")
+    assert not (tmp_path / "out").exists()  # refused before any folder or robot is touched
+
+
+def test_a_slider_moved_in_the_browser_pushes_the_stand_ins_arm(tmp_path):
+    pytest.importorskip("msgpack")
+    from pydrake.geometry import Meshcat, MeshcatParams
+
+    from safeadmit_drake.meshcat_push import MeshcatPush
+    from tests.meshcat_browser import MeshcatBrowser, wait_until
+
+    meshcat = Meshcat(MeshcatParams(host="localhost"))
+    push = MeshcatPush(meshcat, ["x", "y", "z"])
+    browser = MeshcatBrowser(meshcat.web_url())
+    try:
+        browser.set_slider("push x (N)", 3.0)
+        assert wait_until(lambda: meshcat.GetSliderValue("push x (N)") == 3.0)
+    finally:
+        browser.close()
+    unpushed = ["driver=!FrankaArm {}", "force.amplitude=[0, 0, 0]", "disturbance.enabled=false"]
+    scenario = load_scenario("fr3-box", overrides=unpushed, duration=0.5)
+    result, _ = _drive(tmp_path, scenario, push=lambda stand, driver: push())
+    assert result.failure is None
+    np.testing.assert_array_equal(result.step_signals["interaction_force"][-1], [3.0, 0.0, 0.0])
+    E = result.step_signals["task_state"]
+    assert E[-1, 0] > 5e-3  # along +x, the slider's axis, by far more than the stand-in's drift (< 0.2 mm)
+    assert abs(E[-1, 1]) < 1e-3
