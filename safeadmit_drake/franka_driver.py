@@ -24,6 +24,7 @@ log up to that cycle is kept.
 """
 
 import math
+import re
 import time
 
 import numpy as np
@@ -39,6 +40,13 @@ from safeadmit_drake.verdict import failed_run, robot_log
 LOST_CONNECTION = "lost the connection to the robot"
 ROBOT_TIME_GAP = "robot-time gap"
 STALLED = "the controller stalled"
+
+
+def _monitor_message(error):
+    """The :class:`SafetyMonitor`'s message in the Simulator's error (``safety_monitor: …``)."""
+    text = str(error).strip()
+    found = re.search(r'message: "(.*)"', text)
+    return found.group(1) if found else text.splitlines()[0]
 
 
 class _Fault(Exception):
@@ -140,13 +148,13 @@ class FrankaDriver:
             try:
                 allowed = 1 + driver.max_missed_packets
                 if last is not None and t - last > (allowed + 0.5) * period:
-                    raise _Fault(t, f"{ROBOT_TIME_GAP}: a packet {1e3 * (t - last):.3g} ms of robot time "
-                                    f"after the last, beyond {allowed} period(s)")
+                    raise _Fault(t, f"watchdog: {ROBOT_TIME_GAP}: a packet {1e3 * (t - last):.3g} ms of "
+                                    f"robot time after the last, beyond {allowed} period(s)")
                 q, dq = np.asarray(state.q), np.asarray(state.dq)
                 try:
                     tau, record = loop.step(t, q, dq)
                 except RuntimeError as error:
-                    raise _Fault(t, str(error).strip().splitlines()[0]) from None
+                    raise _Fault(t, _monitor_message(error)) from None
                 record.update(self._forces(t, state, forces))
                 record["plant_state"] = np.concatenate([q, dq])
                 records.append(record)
@@ -156,10 +164,10 @@ class FrankaDriver:
                 spent = time.perf_counter() - arrived
                 self.cycle_times.append(spent)
                 if spent > driver.max_cycle_time:
-                    raise _Fault(t, f"{STALLED}: a cycle took {1e3 * spent:.4g} ms of wall time, beyond "
-                                    f"max_cycle_time = {1e3 * driver.max_cycle_time:g} ms")
+                    raise _Fault(t, f"watchdog: {STALLED}: a cycle took {1e3 * spent:.4g} ms of wall time, "
+                                    f"beyond max_cycle_time = {1e3 * driver.max_cycle_time:g} ms")
             except _Fault as fault:
-                failure = RunFailure(fault.time, f"watchdog: {fault.reason}; the motion was ended")
+                failure = RunFailure(fault.time, fault.reason)
                 self._finish(control, pylibfranka)
                 break
             torques = pylibfranka.Torques(command.tolist())
@@ -171,7 +179,7 @@ class FrankaDriver:
                 state, _ = control.readOnce()
             except (pylibfranka.FrankaException, RuntimeError) as error:
                 failure = RunFailure(t, f"watchdog: {LOST_CONNECTION} ({type(error).__name__}: "
-                                        f"{str(error).strip()}); the motion ended")
+                                        f"{str(error).strip()})")
                 break
             last = t
         wall = time.perf_counter() - start

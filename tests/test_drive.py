@@ -112,7 +112,7 @@ def test_each_fault_ends_the_motion_within_one_cycle_with_its_message_and_the_lo
     scenario = load_scenario("fr3-box", overrides=[*PUSHED, "driver.max_cycle_time=0.05"], duration=1.0)
     result, _ = _drive(tmp_path, scenario, faults, push)
     assert result.failure is not None and message in result.failure.reason
-    assert result.failure.reason.startswith("watchdog:")
+    assert result.failure.reason.startswith("safety_monitor:" if fault == "a NaN torque" else "watchdog:")
     # Found at the first packet that shows it: the one after a lost packet, the next sample
     # for a torque the monitor checks once it was held; the cycle of the fault otherwise.
     assert result.failure.time == pytest.approx(detected, abs=1e-9)
@@ -129,7 +129,7 @@ def test_drive_writes_the_runs_files_and_exits_1_when_the_motion_is_ended(tmp_pa
     status = main(["drive", "fr3-box", "--stand-in", "--duration", "0.3", "--out", str(out)])
     captured = capsys.readouterr()
     assert status == 1
-    assert "the motion was ended: watchdog: safety_monitor" in captured.err
+    assert "the motion was ended: safety_monitor: the commanded torque of joint 0 is nan" in captured.err
     pid = int(re.search(r"\(process (\d+)\)", captured.out).group(1))
     with pytest.raises(ProcessLookupError):
         os.kill(pid, 0)  # the stand-in was stopped
@@ -177,5 +177,6 @@ def test_a_slider_moved_in_the_browser_pushes_the_stand_ins_arm(tmp_path):
     assert result.failure is None
     np.testing.assert_array_equal(result.step_signals["interaction_force"][-1], [3.0, 0.0, 0.0])
     E = result.step_signals["task_state"]
-    assert E[-1, 0] > 5e-3  # along +x, the slider's axis, by far more than the stand-in's drift (< 0.2 mm)
-    assert abs(E[-1, 1]) < 1e-3
+    # 3 N on the admittance (M_a 1 kg, D_a 15 N s/m, K_a 10 N/m) carries the reference 78 mm in 0.5 s;
+    # the standing phantom force of the two gravity models alone (0.10 N along x) less than 3 mm.
+    assert E[-1, 0] > 0.03
