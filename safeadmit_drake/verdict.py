@@ -24,7 +24,8 @@ verdict rests on:
   disagree by more than the check run's margin, in sign or not, are
   inconclusive. The run's other figures stay those at its own settings.
 
-A run that failed, or whose check run failed, is ``inconclusive``. The
+A robot's log (:func:`robot_log`) has no integration error: its verdict is that of its max h
+alone. A run that failed, or whose check run failed, is ``inconclusive``. The
 integrator settings in the domains of :mod:`safeadmit_drake.scenario_domains`
 therefore never give ``safe`` on the strength of a run outside the envelope.
 """

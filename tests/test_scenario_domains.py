@@ -27,8 +27,9 @@ TABLE = [
     "arm.model_error.mass_scale=[1, 1]",
     "arm.model_error.inertia_scale=[1, 1]",
     "arm.model_error.length_scale=[1, 1]",
+    "driver=!FrankaArm {}",
 ]
-"""A valid force table and bumps and a model error, so that their list fields hold elements."""
+"""A valid force table and bumps, a model error and a robot's driver, so that their fields hold values."""
 
 
 DOMAINS = {path: domain or FIELD_DOMAINS.get(path) for path, domain in numeric_paths(Scenario)}
