@@ -64,7 +64,8 @@ def _parser():
     drive.add_argument("--robot", default=None, metavar="HOST", help="the robot's address (driver.hostname)")
     drive.add_argument(
         "--stand-in", action="store_true",
-        help="start franky-sim's FR3 on a free loopback address as the robot, and stop it at the end",
+        help="start franky-sim's FR3 as the robot, at --robot (a loopback address) or a free one, and stop "
+        "it at the end",
     )
     drive.add_argument("--duration", type=float, default=None, help="seconds of robot time")
     drive.add_argument("--out", default=None, help="output folder (default results/SCENARIO-drive)")
@@ -290,12 +291,12 @@ def _drive(args):
     if not isinstance(scenario.driver, FrankaArm):
         scenario.driver = FrankaArm()  # drive drives a Franka arm: the scenario's entry, or the defaults
     driver = scenario.driver
-    if args.stand_in and args.robot:
-        raise ScenarioError("--stand-in", "starts its own robot on a loopback address: leave out --robot")
     if args.robot:
         driver.hostname = args.robot
     if not args.stand_in and not driver.hostname:
         raise ScenarioError("--robot", "name the robot's address, or pass --stand-in")
+    if args.stand_in and args.robot and not is_loopback(args.robot):
+        raise ScenarioError("--robot", f"the stand-in serves a loopback address, not {args.robot}")
     real = not args.stand_in and not is_loopback(driver.hostname)
     validate_franka(scenario, driver, real)
     if real and args.push == "meshcat":
@@ -320,7 +321,10 @@ def _drive(args):
             folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="safeadmit-stand-in-"))
             scenario_file = pathlib.Path(folder) / "scenario.yaml"
             scenario_file.write_text(dump_scenario(scenario))
-            franka.stand_in = stack.enter_context(StandIn(scenario_file, franka.built.initial_positions))
+            hostnames = [args.robot] if args.robot else None
+            franka.stand_in = stack.enter_context(
+                StandIn(scenario_file, franka.built.initial_positions, hostnames=hostnames)
+            )
             driver.hostname = franka.stand_in.hostname
             print(f"stand-in: franky-sim's FR3 at {driver.hostname} (process {franka.stand_in.pid})",
                   flush=True)

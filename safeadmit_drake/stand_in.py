@@ -235,7 +235,7 @@ def main(argv=None):
 
 
 class StandIn:
-    """The stand-in as a child process on a free loopback address (a context manager).
+    """The stand-in as a child process on a loopback address, free or given (a context manager).
 
     Entering starts ``python -m safeadmit_drake.stand_in`` and waits for its ``ready`` line;
     ``hostname`` is the address it serves, :meth:`push` sends it a force. Leaving stops it by
@@ -250,15 +250,17 @@ class StandIn:
         The joints' dynamics: see the module docstring.
     faults : dict, optional
         ``skip_state_at`` and ``silent_at`` (robot time, s): see the module docstring.
+    hostnames : sequence of str, optional
+        Loopback addresses to try in turn (default: random ones, :func:`free_loopback_hostnames`).
     start_timeout : float
         Seconds to wait for the ``ready`` line.
     """
 
-    def __init__(self, scenario_file, initial_positions, joints="scenario", faults=None, start_timeout=60.0,
-                 stop_timeout=5.0):
+    def __init__(self, scenario_file, initial_positions, joints="scenario", faults=None, hostnames=None,
+                 start_timeout=60.0, stop_timeout=5.0):
         self._command = [
             sys.executable, "-m", "safeadmit_drake.stand_in", str(scenario_file),
-            "--hostnames", *free_loopback_hostnames(),
+            "--hostnames", *(hostnames or free_loopback_hostnames()),
             "--initial-positions=" + ",".join(repr(float(q)) for q in initial_positions),
             f"--joints={joints}",
         ]

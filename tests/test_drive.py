@@ -126,9 +126,12 @@ def test_each_fault_ends_the_motion_within_one_cycle_with_its_message_and_the_lo
 def test_drive_writes_the_runs_files_and_exits_1_when_the_motion_is_ended(tmp_path, monkeypatch, capsys):
     _nan_torque_from(monkeypatch, 0.1)
     out = tmp_path / "out"
-    status = main(["drive", "fr3-box", "--stand-in", "--duration", "0.3", "--out", str(out)])
+    address = "127.61.62.63"
+    argv = ["drive", "fr3-box", "--stand-in", "--robot", address, "--duration", "0.3", "--out", str(out)]
+    status = main(argv)
     captured = capsys.readouterr()
     assert status == 1
+    assert f"franky-sim's FR3 at {address} " in captured.out
     assert "the motion was ended: safety_monitor: the commanded torque of joint 0 is nan" in captured.err
     pid = int(re.search(r"\(process (\d+)\)", captured.out).group(1))
     with pytest.raises(ProcessLookupError):
@@ -146,7 +149,7 @@ def test_drive_writes_the_runs_files_and_exits_1_when_the_motion_is_ended(tmp_pa
         (["drive", "fr3-box", "--robot", "10.11.12.13", "--set", "driver=!FrankaArm {max_cycle_time: 0.0009}",
           "--push", "meshcat"], "--push"),
         (["drive", "fr3-box", "--stand-in", "--set", "safety.enabled=false"], "safety.enabled"),
-        (["drive", "fr3-box", "--stand-in", "--robot", "127.0.0.1"], "--stand-in"),
+        (["drive", "fr3-box", "--stand-in", "--robot", "10.11.12.13"], "--robot"),
         (["run", "fr3-box", "--set", "driver=!FrankaArm {hostname: 127.0.0.1}"], "driver"),
     ],
 )
