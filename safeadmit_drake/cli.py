@@ -310,11 +310,12 @@ def _drive(args):
         writer = stack.enter_context(RunWriter(out, scenario, overwrite=args.overwrite, settings=settings))
         if args.push == "meshcat":
             from safeadmit_drake.meshcat_push import MeshcatPush
-            from safeadmit_drake.visualization import start_meshcat
+            from safeadmit_drake.visualization import RobotView, start_meshcat
 
             meshcat = start_meshcat()
             print(f"Meshcat: {meshcat.web_url()}", flush=True)
             franka.push = MeshcatPush(meshcat, scenario.arm.task_axes)
+            franka.view = RobotView(scenario, franka.built.arm, franka.built.initial_positions, meshcat)
         if args.stand_in:
             from safeadmit_drake.stand_in import StandIn
 

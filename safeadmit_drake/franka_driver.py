@@ -76,9 +76,12 @@ class FrankaDriver:
     push : callable, optional
         ``push() -> force (m,)``, the person's push (:class:`~safeadmit_drake.meshcat_push.MeshcatPush`),
         read once per cycle.
+    view : callable, optional
+        ``view(t, q)``, called once per cycle after the command is computed
+        (:class:`~safeadmit_drake.visualization.RobotView`).
     """
 
-    def __init__(self, scenario, controller="proposed", real=False, stand_in=None, push=None):
+    def __init__(self, scenario, controller="proposed", real=False, stand_in=None, push=None, view=None):
         self.scenario = scenario
         self.controller = controller
         self.driver = scenario.driver
@@ -86,6 +89,7 @@ class FrankaDriver:
         self.real = real
         self.stand_in = stand_in
         self.push = push
+        self.view = view
         model = self.built.task_model
         self._plant = model.plant
         self._gravity_context = self._plant.CreateDefaultContext()
@@ -161,6 +165,8 @@ class FrankaDriver:
                 times.append(t)
                 finished = t >= scenario.duration - 0.5 * period
                 command = tau - self.gravity(q)
+                if self.view is not None:
+                    self.view(t, q)
                 spent = time.perf_counter() - arrived
                 self.cycle_times.append(spent)
                 if spent > driver.max_cycle_time:
@@ -227,6 +233,8 @@ class FrankaDriver:
             force, estimate = signals["interaction_force"], signals["force_estimate"]
             estimate = force_estimate_summary(log_time, force, estimate)
             figures = {**self.built.arm.figures(step_signals), **estimate}
+        if failure is None and "intervention_count" in step_signals:  # a baseline's, as in a run
+            figures["interventions"] = np.rint(step_signals["intervention_count"][-1]).astype(int).tolist()
         figures.update(
             driver_cycles=int(step_time.size),
             driver_cycles_per_wall_second=step_time.size / wall if wall > 0 else math.inf,

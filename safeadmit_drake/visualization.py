@@ -474,3 +474,49 @@ def add_meshcat_visualization(builder, scene_graph, scenario, meshcat, parts=Non
     if mode is not None:
         builder.Connect(mode, drawer.GetInputPort("mode"))
     return MeshcatView(meshcat, visualizer, drawer)
+
+
+class RobotView:
+    """A robot's measured joints drawn in Meshcat with the scenario's safe box, outside any simulation.
+
+    A driver calls it with each packet's robot time and joint positions; it redraws the arm
+    and the box (whose size changes with time) every ``period`` s of robot time.
+
+    Parameters
+    ----------
+    scenario : Scenario
+    arm : UrdfArmModel
+        The scenario's arm (:func:`~safeadmit_drake.arms.make_arm`).
+    initial_positions : array_like
+        Where the arm is drawn before the first call (and the box placed).
+    meshcat : Meshcat
+    period : float
+        Robot time (s) between two drawings.
+    """
+
+    def __init__(self, scenario, arm, initial_positions, meshcat, period=PUBLISH_PERIOD):
+        from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
+        from pydrake.systems.framework import DiagramBuilder
+
+        builder = DiagramBuilder()
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 0.0)
+        arm.add_to(plant)
+        plant.Finalize()
+        exclude_self_collisions(plant, scene_graph)
+        plant.SetDefaultPositions(np.asarray(initial_positions, dtype=float))
+        self.view = add_meshcat_visualization(builder, scene_graph, scenario, meshcat, plant=plant)
+        self._diagram = builder.Build()
+        self._context = self._diagram.CreateDefaultContext()
+        self._plant = plant
+        self._plant_context = plant.GetMyMutableContextFromRoot(self._context)
+        self._period = float(period)
+        self._next = 0.0
+
+    def __call__(self, t, q):
+        """Draw the arm at ``q`` and the box at ``t``, if ``period`` has passed since the last drawing."""
+        if t < self._next - 1e-9:
+            return
+        self._next = t + self._period
+        self._context.SetTime(t)
+        self._plant.SetPositions(self._plant_context, q)
+        self._diagram.ForcedPublish(self._context)

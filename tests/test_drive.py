@@ -29,7 +29,7 @@ FAULT_AT = 0.2
 """The robot time (s) at which each fault is injected."""
 
 
-def _drive(tmp_path, scenario, faults=None, push=None):
+def _drive(tmp_path, scenario, faults=None, push=None, view=None):
     """The result of driving ``scenario`` on a stand-in (with ``faults``), the stand-in's process."""
     driver = FrankaDriver(scenario)
     path = tmp_path / "scenario.yaml"
@@ -38,6 +38,7 @@ def _drive(tmp_path, scenario, faults=None, push=None):
         scenario.driver.hostname = stand.hostname
         driver.stand_in = stand
         driver.push = None if push is None else (lambda: push(stand, driver))
+        driver.view = view
         return driver.run(), stand.process
 
 
@@ -176,8 +177,11 @@ def test_a_slider_moved_in_the_browser_pushes_the_stand_ins_arm(tmp_path):
         browser.close()
     unpushed = ["driver=!FrankaArm {}", "force.amplitude=[0, 0, 0]", "disturbance.enabled=false"]
     scenario = load_scenario("fr3-box", overrides=unpushed, duration=0.5)
-    result, _ = _drive(tmp_path, scenario, push=lambda stand, driver: push())
+    drawn = []
+    result, _ = _drive(tmp_path, scenario, push=lambda stand, driver: push(),
+                       view=lambda t, q: drawn.append(t))
     assert result.failure is None
+    assert len(drawn) == result.step_time.size  # the view is offered every packet
     np.testing.assert_array_equal(result.step_signals["interaction_force"][-1], [3.0, 0.0, 0.0])
     E = result.step_signals["task_state"]
     # 3 N on the admittance (M_a 1 kg, D_a 15 N s/m, K_a 10 N/m) carries the reference 78 mm in 0.5 s;

@@ -18,6 +18,7 @@ from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.simulate import simulate
 from safeadmit_drake.visualization import (
     PUBLISH_PERIOD,
+    RobotView,
     exclude_self_collisions,
     require_drawable,
     save_static_html,
@@ -249,3 +250,26 @@ def test_meshcat_needs_an_arm_with_world_task_axes(tmp_path, capsys):
         require_drawable(load_scenario("hardware-single-link"))
     assert error.value.field == "arm"
     require_drawable(load_scenario("paper-tracking"))
+
+
+def test_a_robot_view_draws_the_measured_joints_once_per_publish_period(meshcat):
+    msgpack = pytest.importorskip("msgpack")
+    scenario = load_scenario("paper-tracking")
+    arm = make_arm(scenario)
+    q0 = arm.initial_positions(scenario.desired_position)
+    view = RobotView(scenario, arm, q0, meshcat)
+    path = "/drake/visualizer/two_link_arm/link2"
+
+    def drawn():
+        return np.array(msgpack.unpackb(meshcat._GetPackedTransform(path))["matrix"][12:15])
+
+    view(0.0, q0)
+    at_rest = drawn()
+    view(0.5 * PUBLISH_PERIOD, q0 + 0.3)
+    np.testing.assert_array_equal(drawn(), at_rest)  # within a period of the last drawing: not drawn
+    view(PUBLISH_PERIOD, q0 + 0.3)
+    plant = view._plant
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q0 + 0.3)
+    expected = plant.GetBodyByName("link2").EvalPoseInWorld(context).translation()
+    np.testing.assert_allclose(drawn(), expected, rtol=0, atol=1e-12)  # the same kinematics: rounding
