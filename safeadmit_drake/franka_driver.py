@@ -16,7 +16,9 @@ those of ``safeadmit run``, computed on the robot's log.
 - a lost connection: ``readOnce`` or ``writeOnce`` fails (the robot, or its stand-in, gone);
 - a stalled controller: a cycle that took more than ``max_cycle_time`` s of wall time from
   the packet's arrival to the command;
-- a fault of the :class:`~safeadmit_drake.systems.safety_monitor.SafetyMonitor`.
+- a fault of the :class:`~safeadmit_drake.systems.safety_monitor.SafetyMonitor`;
+
+and so do an exception in a cycle and Ctrl-C (SIGINT).
 
 Ending the motion sends the command ``motion_finished`` (the robot holds its position
 itself); the run's :class:`~safeadmit_drake.simulate.RunFailure` says why and when, and the
@@ -40,6 +42,7 @@ from safeadmit_drake.verdict import failed_run, robot_log
 LOST_CONNECTION = "lost the connection to the robot"
 ROBOT_TIME_GAP = "robot-time gap"
 STALLED = "the controller stalled"
+INTERRUPTED = "interrupted (SIGINT); the motion was ended"
 
 
 def _monitor_message(error):
@@ -174,6 +177,11 @@ class FrankaDriver:
                                     f"beyond max_cycle_time = {1e3 * driver.max_cycle_time:g} ms")
             except _Fault as fault:
                 failure = RunFailure(fault.time, fault.reason)
+            except KeyboardInterrupt:
+                failure = RunFailure(t, INTERRUPTED)
+            except Exception as error:  # noqa: BLE001 - whatever fails in a cycle ends the motion
+                failure = RunFailure(t, f"the cycle failed: {type(error).__name__}: {error}")
+            if failure is not None:
                 self._finish(control, pylibfranka)
                 break
             torques = pylibfranka.Torques(command.tolist())
@@ -187,9 +195,15 @@ class FrankaDriver:
                 failure = RunFailure(t, f"watchdog: {LOST_CONNECTION} ({type(error).__name__}: "
                                         f"{str(error).strip()})")
                 break
+            except KeyboardInterrupt:
+                failure = RunFailure(t, INTERRUPTED)
+                self._finish(control, pylibfranka)
+                break
             last = t
         wall = time.perf_counter() - start
         del control, robot
+        if not records:
+            raise ScenarioError("--robot", f"the motion ended at its first packet: {failure}")
         return self._result(loop, times, records, wall, failure)
 
     def _warm_up(self, q, period):

@@ -83,8 +83,9 @@ def _nan_torque_from(monkeypatch, after):
 
 
 def _kill_at(stand, driver):
-    if len(driver.cycle_times) >= round(FAULT_AT / PERIOD):  # at the cycle of t = FAULT_AT
+    if len(driver.cycle_times) == round(FAULT_AT / PERIOD):  # at the cycle of t = FAULT_AT
         os.kill(stand.pid, signal.SIGKILL)
+        stand.process.wait()  # dead before this cycle's command is sent
     return np.zeros(3)
 
 
