@@ -317,15 +317,19 @@ def _drive(args):
             franka.push = MeshcatPush(meshcat, scenario.arm.task_axes)
             franka.view = RobotView(scenario, franka.built.arm, franka.built.initial_positions, meshcat)
         if args.stand_in:
-            from safeadmit_drake.stand_in import StandIn
+            from safeadmit_drake.stand_in import StandIn, StandInError
 
             folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="safeadmit-stand-in-"))
             scenario_file = pathlib.Path(folder) / "scenario.yaml"
             scenario_file.write_text(dump_scenario(scenario))
             hostnames = [args.robot] if args.robot else None
-            franka.stand_in = stack.enter_context(
-                StandIn(scenario_file, franka.built.initial_positions, hostnames=hostnames)
-            )
+            try:
+                franka.stand_in = stack.enter_context(
+                    StandIn(scenario_file, franka.built.initial_positions, hostnames=hostnames)
+                )
+            except StandInError as error:
+                print(f"safeadmit: error: --stand-in: {error}", file=sys.stderr)
+                return 1
             driver.hostname = franka.stand_in.hostname
             print(f"stand-in: franky-sim's FR3 at {driver.hostname} (process {franka.stand_in.pid})",
                   flush=True)

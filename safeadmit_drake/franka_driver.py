@@ -111,8 +111,8 @@ class FrankaDriver:
         ------
         ScenarioError
             Naming ``driver.start_tolerance`` when the robot does not stand at the scenario's
-            initial joint positions (the motion is ended before any torque is applied), or
-            ``--robot`` when the robot cannot be reached.
+            initial joint positions (no motion is started), or ``--robot`` when the robot
+            cannot be reached or its torque control started.
         """
         import pylibfranka
 

@@ -59,6 +59,10 @@ STEP = 1e-3
 """The simulator's step and the robot's packet period (s)."""
 
 
+class StandInError(RuntimeError):
+    """The stand-in did not start."""
+
+
 def free_loopback_hostnames(count=64, rng=None):
     """``count`` random loopback addresses ``127.a.b.c`` (none of ``127.0.0.x``) to try in turn."""
     rng = rng or random.SystemRandom()
@@ -253,11 +257,17 @@ class StandIn:
     hostnames : sequence of str, optional
         Loopback addresses to try in turn (default: random ones, :func:`free_loopback_hostnames`).
     start_timeout : float
-        Seconds to wait for the ``ready`` line.
+        Seconds to wait for the ``ready`` line (importing MuJoCo, Pinocchio and Drake takes a
+        few seconds, a minute and more on a loaded machine at low priority).
+
+    Raises
+    ------
+    StandInError
+        On entering, when the child exits or is not ready in time.
     """
 
     def __init__(self, scenario_file, initial_positions, joints="scenario", faults=None, hostnames=None,
-                 start_timeout=60.0, stop_timeout=5.0):
+                 start_timeout=300.0, stop_timeout=5.0):
         self._command = [
             sys.executable, "-m", "safeadmit_drake.stand_in", str(scenario_file),
             "--hostnames", *(hostnames or free_loopback_hostnames()),
@@ -302,7 +312,7 @@ class StandIn:
             why = f"exited with status {code}" if code is not None else (
                 f"not ready in {self._start_timeout:g} s"
             )
-            raise RuntimeError(f"the stand-in (franky-sim) {why}")
+            raise StandInError(f"the stand-in (franky-sim) {why}")
         return line
 
     def push(self, force):

@@ -188,3 +188,11 @@ def test_a_slider_moved_in_the_browser_pushes_the_stand_ins_arm(tmp_path):
     # 3 N on the admittance (M_a 1 kg, D_a 15 N s/m, K_a 10 N/m) carries the reference 78 mm in 0.5 s;
     # the standing phantom force of the two gravity models alone (0.10 N along x) less than 3 mm.
     assert E[-1, 0] > 0.03
+
+
+def test_no_motion_starts_with_the_robot_away_from_the_scenarios_initial_pose(tmp_path, capsys):
+    # The stand-in starts at q0 and holds it within about 1e-4 rad, beyond a tolerance of 1e-9 rad.
+    argv = ["drive", "fr3-box", "--stand-in", "--set", "driver=!FrankaArm {start_tolerance: 1.0e-9}",
+            "--duration", "0.1", "--out", str(tmp_path / "out")]
+    assert main(argv) == 2
+    assert capsys.readouterr().err.startswith("safeadmit: error: driver.start_tolerance: the robot stands ")
