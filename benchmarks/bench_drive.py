@@ -25,35 +25,10 @@ import tempfile
 import numpy as np
 
 from safeadmit_drake.franka_driver import FrankaDriver
-from safeadmit_drake.laws.momentum_observer import task_force_estimate
 from safeadmit_drake.metrics import summarize
 from safeadmit_drake.scenarios import dump_scenario, load_scenario
 from safeadmit_drake.simulate import simulate
-from safeadmit_drake.stand_in import StandIn
-
-
-def gravity_offset(scenario, built):
-    """The admittance's offset (task unit, per axis) under the phantom force of the gravity models."""
-    import mujoco
-    import pinocchio
-    from franky_sim.mujoco_simulator import MujocoSimulator
-
-    q0 = built.initial_positions
-    sim = MujocoSimulator()
-    sim.init()
-    robot = sim.add_robot(initial_q=tuple(q0))
-    sim.start()
-    data = sim.data
-    data.qpos[robot._qpos_addrs] = q0
-    data.qvel[:] = 0.0
-    mujoco.mj_forward(sim.model, data)
-    g_mujoco = data.qfrc_bias[robot._dof_addrs].copy()
-    model = robot._BaseRobot__model
-    g_pin = pinocchio.computeGeneralizedGravity(model, model.createData(), np.asarray(q0)).copy()
-    sim.cleanup()
-    kin = built.task_model.evaluate(np.concatenate([q0, np.zeros_like(q0)]))
-    phantom = task_force_estimate(kin.jacobian, kin.mass_matrix, g_pin - g_mujoco)
-    return phantom, np.abs(phantom) / np.asarray(scenario.admittance.stiffness)
+from safeadmit_drake.stand_in import StandIn, gravity_phantom_force
 
 
 def main():
@@ -89,7 +64,8 @@ def main():
     xi_stand = np.column_stack([np.interp(t, standin.step_time, logged[:, i]) for i in range(m)])
     difference = np.abs(xi_drake - xi_stand)
     worst = int(np.argmax(difference.max(axis=1)))
-    phantom, offset = gravity_offset(robot, driver.built)
+    phantom = gravity_phantom_force(driver.built)
+    offset = np.abs(phantom) / np.asarray(robot.admittance.stiffness)
     print(f"largest |ξ_drake − ξ_stand-in| per axis: {np.round(difference.max(axis=0), 5).tolist()} m "
           f"(largest at t = {drake.step_time[worst]:.3f} s)")
     print(f"phantom force of the gravity models f̂ = {np.round(phantom, 4).tolist()} N, its offset "

@@ -69,6 +69,48 @@ def free_loopback_hostnames(count=64, rng=None):
     return [f"127.{rng.randrange(1, 255)}.{rng.randrange(256)}.{rng.randrange(1, 255)}" for _ in range(count)]
 
 
+def gravity_phantom_force(built):
+    """The force the observer reads on the stand-in's arm at rest at q0, from the gravity models alone.
+
+    franky-sim compensates its MuJoCo arm for gravity with its own Pinocchio model, so an
+    arm commanded the controller's gravity torque is left with ``r = g_pin − g_mujoco``, which
+    the controller's observer turns into ``f̂ = J̄ᵀ r``
+    (:func:`~safeadmit_drake.laws.momentum_observer.task_force_estimate`).
+
+    Parameters
+    ----------
+    built : ControllerDiagram
+        The controller diagram (its initial positions and model of the arm).
+
+    Returns
+    -------
+    ndarray, shape (m,)
+    """
+    import mujoco
+    import pinocchio
+    from franky_sim.mujoco_simulator import MujocoSimulator
+
+    from safeadmit_drake.laws.momentum_observer import task_force_estimate
+
+    q0 = np.asarray(built.initial_positions, dtype=float)
+    sim = MujocoSimulator()
+    sim.init()
+    robot = sim.add_robot(initial_q=tuple(q0))
+    sim.start()
+    try:
+        data = sim.data
+        data.qpos[robot._qpos_addrs] = q0
+        data.qvel[:] = 0.0
+        mujoco.mj_forward(sim.model, data)
+        g_mujoco = data.qfrc_bias[robot._dof_addrs].copy()
+        model = robot._BaseRobot__model
+        g_pin = pinocchio.computeGeneralizedGravity(model, model.createData(), q0).copy()
+    finally:
+        sim.cleanup()
+    kin = built.task_model.evaluate(np.concatenate([q0, np.zeros_like(q0)]))
+    return task_force_estimate(kin.jacobian, kin.mass_matrix, g_pin - g_mujoco)
+
+
 def _task_axes_matrix(axes):
     """``(3, m)``: the world direction of each task axis (the task frame is the world's, translated)."""
     unit = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}

@@ -19,7 +19,8 @@ if importlib.util.find_spec("pylibfranka") is None or importlib.util.find_spec("
     pytest.skip("needs the franka extra (pylibfranka, franky-sim)", allow_module_level=True)
 
 from safeadmit_drake.franka_driver import LOST_CONNECTION, ROBOT_TIME_GAP, STALLED, FrankaDriver  # noqa: E402
-from safeadmit_drake.stand_in import StandIn  # noqa: E402
+from safeadmit_drake.simulate import simulate  # noqa: E402
+from safeadmit_drake.stand_in import StandIn, gravity_phantom_force  # noqa: E402
 
 PERIOD = 1e-3
 PUSH = [[0.35, 0.15, 0.2, 4.0, 3.0, 0.0]]
@@ -196,3 +197,26 @@ def test_no_motion_starts_with_the_robot_away_from_the_scenarios_initial_pose(tm
             "--duration", "0.1", "--out", str(tmp_path / "out")]
     assert main(argv) == 2
     assert capsys.readouterr().err.startswith("safeadmit: error: driver.start_tolerance: the robot stands ")
+
+
+def test_drake_and_the_stand_in_give_the_same_verdict_and_the_hand_within_the_gravity_models_offset(tmp_path):
+    push = [[0.75, 0.25, 0.9, 1.6, 1.2, 0.0]]  # toward the x and y walls, 0.05 s to 1.45 s (test_fr3_box)
+    overrides = ["force.profile=bumps", f"force.bumps={push}"]
+    drake_scenario = load_scenario("fr3-box", overrides=overrides, duration=1.5)
+    run = simulate(drake_scenario)
+    drake = summarize(run, drake_scenario)
+    scenario = load_scenario("fr3-box", overrides=["driver=!FrankaArm {}", *overrides], duration=1.5)
+    result, _ = _drive(tmp_path, scenario)
+    stand_in = summarize(result, scenario)
+    assert drake["verdict"] == stand_in["verdict"] == "safe"
+    # Tolerance: the stand-in's arm is left with g_pin − g_mujoco by its gravity compensation, a
+    # standing phantom force the admittance follows to |f̂| / K_a (10, 24, 30 mm) at most; twice
+    # that for the rotor inertia the controller's model lacks (docs/architecture.md, "Drivers").
+    phantom = gravity_phantom_force(FrankaDriver(scenario).built)
+    tolerance = 2 * np.abs(phantom) / np.asarray(scenario.admittance.stiffness)
+    xi = np.column_stack([
+        np.interp(run.step_time, result.step_time, result.step_signals["task_state"][:, i]) for i in range(3)
+    ])
+    difference = np.max(np.abs(xi - run.step_signals["task_state"][:, :3]), axis=0)
+    assert np.all(difference <= tolerance), (difference, tolerance)
+    assert abs(drake["max_constraint_value"] - stand_in["max_constraint_value"]) <= np.max(tolerance)
