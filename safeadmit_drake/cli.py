@@ -287,9 +287,10 @@ def _drive(args):
     from safeadmit_drake.results_folder import default_folder
     from safeadmit_drake.scenarios import dump_scenario
 
-    scenario = load_scenario(args.scenario, args.config, args.overrides, args.duration)
-    if not isinstance(scenario.driver, FrankaArm):
-        scenario.driver = FrankaArm()  # drive drives a Franka arm: the scenario's entry, or the defaults
+    overrides = list(args.overrides)
+    if not isinstance(load_scenario(args.scenario, args.config).driver, FrankaArm):
+        overrides.insert(0, "driver=!FrankaArm {}")  # a Franka arm: the scenario's entry, or the defaults
+    scenario = load_scenario(args.scenario, args.config, overrides, args.duration)
     driver = scenario.driver
     if args.robot:
         driver.hostname = args.robot

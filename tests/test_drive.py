@@ -149,8 +149,8 @@ def test_drive_writes_the_runs_files_and_exits_1_when_the_motion_is_ended(tmp_pa
     "argv, field",
     [
         (["drive", "fr3-box", "--robot", "10.11.12.13"], "driver.max_cycle_time"),
-        (["drive", "fr3-box", "--robot", "10.11.12.13", "--set", "driver=!FrankaArm {max_cycle_time: 0.0009}",
-          "--push", "meshcat"], "--push"),
+        (["drive", "fr3-box", "--robot", "10.11.12.13", "--set", "driver.max_cycle_time=0.0009", "--push",
+          "meshcat"], "--push"),
         (["drive", "fr3-box", "--stand-in", "--set", "safety.enabled=false"], "safety.enabled"),
         (["drive", "fr3-box", "--stand-in", "--robot", "10.11.12.13"], "--robot"),
         (["run", "fr3-box", "--set", "driver=!FrankaArm {hostname: 127.0.0.1}"], "driver"),
@@ -193,7 +193,7 @@ def test_a_slider_moved_in_the_browser_pushes_the_stand_ins_arm(tmp_path):
 
 def test_no_motion_starts_with_the_robot_away_from_the_scenarios_initial_pose(tmp_path, capsys):
     # The stand-in starts at q0 and holds it within about 1e-4 rad, beyond a tolerance of 1e-9 rad.
-    argv = ["drive", "fr3-box", "--stand-in", "--set", "driver=!FrankaArm {start_tolerance: 1.0e-9}",
+    argv = ["drive", "fr3-box", "--stand-in", "--set", "driver.start_tolerance=1e-9",
             "--duration", "0.1", "--out", str(tmp_path / "out")]
     assert main(argv) == 2
     assert capsys.readouterr().err.startswith("safeadmit: error: driver.start_tolerance: the robot stands ")
