@@ -17,7 +17,8 @@ Differences from ``franky-sim -s mujoco`` (its :class:`~franky_sim.SimulationSer
   plus its disturbance (the same systems as in Drake, at the driver's robot time
   ``t_k = k × 1 ms`` counted from the packet answering the hold) push the
   hand's TCP through MuJoCo's ``xfrc_applied``, held over each 1 ms step, plus the latest
-  force received as three little-endian doubles on the UDP port ``PUSH_PORT`` (a Meshcat push).
+  force received as ``m`` little-endian doubles (one per task axis) on the UDP port
+  ``PUSH_PORT`` (a Meshcat push).
 - **Its start.** The arm starts at ``--initial-positions`` (the scenario's q0).
 - **Its joints** (``--joints``): ``scenario`` (the default) gives MuJoCo's seven arm joints the
   friction and damping of the scenario's model, as Drake simulates it: the URDF's viscous
@@ -27,9 +28,13 @@ Differences from ``franky-sim -s mujoco`` (its :class:`~franky_sim.SimulationSer
   Either way the joints keep franky-sim's rotor inertia (``armature``, 0.074 to 0.195 kg m²),
   which the scenario's model lacks: without it franky-sim's holding gains are unstable at
   its 1 ms step.
-- **Faults to test a driver's watchdog**: ``--skip-state-at T`` steps twice without sending the
-  state between (a lost packet: a 2 ms gap of robot time), ``--silent-at T`` stops sending
-  states and answering (a connection lost) at robot time ``T``.
+- **Faults to test a driver's watchdog**: ``--skip-state-at T`` steps twice and counts the
+  state between as sent without sending it (a lost packet: libfranka's time stamp is the
+  message id, so the client sees 2 ms pass), ``--silent-at T`` stops sending states and
+  answering (a connection lost) at robot time ``T``.
+
+It reads franky-sim's servers' private state (the control mode, the UDP socket, the message
+id): written for franky-sim 1.0.4.
 """
 
 import argparse
