@@ -212,6 +212,7 @@ def test_drake_and_the_stand_in_give_the_same_verdict_and_the_hand_within_the_gr
     # Tolerance: the stand-in's arm is left with g_pin − g_mujoco by its gravity compensation, a
     # standing phantom force the admittance follows to |f̂| / K_a (10, 24, 30 mm) at most; twice
     # that for the rotor inertia the controller's model lacks (docs/architecture.md, "Drivers").
+    # Measured: (9.6, 17.2, 21.0) mm; max h −0.0366 m in Drake, −0.0200 m on the stand-in.
     phantom = gravity_phantom_force(FrankaDriver(scenario).built)
     tolerance = 2 * np.abs(phantom) / np.asarray(scenario.admittance.stiffness)
     xi = np.column_stack([
