@@ -117,10 +117,6 @@ class ControllerLoop:
         self._logged = list(built.logged.items())
         self._started = False
 
-    @property
-    def context(self):
-        return self._context
-
     def step(self, t, q, v):
         """``(τ̄_k, {signal: value at t_k before the updates})`` for the packet at robot time ``t``."""
         context = self._context

@@ -46,8 +46,3 @@ class MeshcatPush:
                 if axis < len(gamepad.axes):
                     force[i] += sign * self._limit * gamepad.axes[axis]
         return np.clip(force, -self._limit, self._limit)
-
-    def close(self):
-        """Remove the sliders."""
-        for name in self.names:
-            self._meshcat.DeleteSlider(name)
