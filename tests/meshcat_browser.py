@@ -52,6 +52,11 @@ class MeshcatBrowser:
         """Move the slider ``name`` to ``value``, as a person dragging it does."""
         self.send({"type": "slider", "name": name, "value": float(value)})
 
+    def move_gamepad(self, axes, buttons=()):
+        """Report a gamepad's sticks ``axes`` (each in [-1, 1]) and ``buttons``, as the page does."""
+        self.send({"type": "gamepad", "name": "", "gamepad": {
+            "index": 0, "button_values": [float(b) for b in buttons], "axes": [float(a) for a in axes]}})
+
     def close(self):
         self._socket.close()
 

@@ -42,3 +42,19 @@ def test_a_slider_is_clamped_to_its_range(meshcat):
     finally:
         browser.close()
     np.testing.assert_array_equal(push(), [5.0])
+
+
+def test_a_gamepads_sticks_add_to_the_sliders_force(meshcat):
+    push = MeshcatPush(meshcat, ["x", "y", "z"], limit=5.0)
+    system = MeshcatPushForce(push, 3)
+    context = system.CreateDefaultContext()
+    browser = MeshcatBrowser(meshcat.web_url())
+    try:
+        browser.set_slider("push x (N)", 1.0)
+        browser.move_gamepad([0.5, -0.2, 0.9, 0.4])  # left stick right and up, right stick down
+        assert wait_until(lambda: meshcat.GetGamepad().index is not None)
+        assert wait_until(lambda: meshcat.GetSliderValue("push x (N)") == 1.0)
+    finally:
+        browser.close()
+    # Axes 0, 1 and 3 times the limit, up positive (a browser reports up as negative); axis 2 unused.
+    np.testing.assert_allclose(system.GetOutputPort("interaction_force").Eval(context), [3.5, 1.0, -2.0])
