@@ -24,7 +24,8 @@ verdict rests on:
   disagree by more than the check run's margin, in sign or not, are
   inconclusive. The run's other figures stay those at its own settings.
 
-A run that failed, or whose check run failed, is ``inconclusive``. The
+A robot's log (:func:`robot_log`) has no integration error: its verdict is that of its max h
+alone. A run that failed, or whose check run failed, is ``inconclusive``. The
 integrator settings in the domains of :mod:`safeadmit_drake.scenario_domains`
 therefore never give ``safe`` on the strength of a run outside the envelope.
 """
@@ -175,3 +176,16 @@ def failed_run():
     """The :class:`Verdict` of a run that did not complete: no evidence either way."""
     return Verdict("inconclusive", None, "failed run", "the run did not complete")
 
+
+
+def robot_log(value, unit="m"):
+    """The :class:`Verdict` of a robot's log whose max h is ``value``: no integration error to bound.
+
+    The positions are the robot's measured joints through the controller's model, once per
+    packet, with ``ξ`` between packets their Hermite interpolant (as a run's steps); the
+    model's own kinematic error is not bounded here.
+    """
+    verdict = judge(value, 0.0)
+    if verdict == "inconclusive":
+        verdict = "unsafe"  # on the boundary: the measured hand reached the wall
+    return Verdict(verdict, 0.0, "robot log", f"max h = {value:.6g} {unit} of the measured joint positions")
