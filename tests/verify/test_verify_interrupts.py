@@ -8,7 +8,9 @@ import time
 
 from safeadmit_drake.cli import main
 
-RUNS = 12
+RUNS = 30
+"""Enough that the interrupt, sent once three rows are written, comes before the last run ends
+even when this test's process is kept waiting for the CPU (12 runs could all finish first)."""
 
 
 def _argv(out):
