@@ -19,7 +19,14 @@ SKIPPED_FOLDERS = ("replays", "_static", "_sources", "_images")
 class _References(html.parser.HTMLParser):
     """The ids of a page and the local references its elements make."""
 
-    ATTRIBUTES = {"a": "href", "link": "href", "img": "src", "script": "src", "iframe": "src", "source": "src"}
+    ATTRIBUTES = {
+        "a": "href",
+        "link": "href",
+        "img": "src",
+        "script": "src",
+        "iframe": "src",
+        "source": "src",
+    }
 
     def __init__(self):
         super().__init__(convert_charrefs=True)
@@ -53,14 +60,12 @@ def local_target(value):
 def pages(root):
     """The site's HTML pages whose references are checked."""
     return sorted(
-        path
-        for path in root.rglob("*.html")
-        if path.relative_to(root).parts[0] not in SKIPPED_FOLDERS
+        path for path in root.rglob("*.html") if path.relative_to(root).parts[0] not in SKIPPED_FOLDERS
     )
 
 
 def broken_references(root):
-    """``(page, reference, reason)`` for each reference of the site that does not resolve; and the count checked."""
+    """Each unresolved reference of the site as ``(page, reference, reason)``, and the count checked."""
     root = pathlib.Path(root).resolve()
     ids, broken, checked = {}, [], 0
 

@@ -45,7 +45,9 @@ def tracking(path):
     fig, ax = plt.subplots(figsize=(7, 2.6))
     _shade(ax, t, result.signals["mode"][:, 0] > 1.5)
     ax.plot(t, result.signals["task_state"][:, 0] + xi_d, color="tab:blue", label="ξ₁ (arm)")
-    ax.plot(t, result.signals["reference_state"][:, 0] + xi_d, "--", color="tab:orange", label="ξ_r1 (reference)")
+    ax.plot(
+        t, result.signals["reference_state"][:, 0] + xi_d, "--", color="tab:orange", label="ξ_r1 (reference)"
+    )
     ax.plot(t, k, "k", lw=1, label="bound k_c1(t)")
     ax.plot(t, k - result.design.envelope, "k:", lw=1, label="k_c1 − D̄")
     ax.set_xlim(8, 24)
@@ -63,15 +65,22 @@ def tight_box(path):
     fig, ax = plt.subplots(figsize=(7, 2.6))
     for name in scenario.controllers:
         result = simulate(scenario, name)
-        ax.plot(result.time, result.signals["task_state"][:, 0] + scenario.desired_position[0],
-                color=COLORS.get(name), lw=1, label=name)
+        ax.plot(
+            result.time,
+            result.signals["task_state"][:, 0] + scenario.desired_position[0],
+            color=COLORS.get(name),
+            lw=1,
+            label=name,
+        )
     ax.plot(result.time, _bound(scenario, result.time), "k", lw=1, label="bound k_c1")
     ax.set_xlim(8, 24)
     ax.set_ylim(0.05, 0.27)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("ξ₁ (m)")
     ax.legend(fontsize=8, ncol=5, loc="lower center")
-    ax.set_title("paper-comparison-tight: all four stay inside; invariance control rides the wall", fontsize=10)
+    ax.set_title(
+        "paper-comparison-tight: all four stay inside; invariance control rides the wall", fontsize=10
+    )
     _save(fig, path)
 
 

@@ -7,6 +7,7 @@ arm (any URDF arm) is wired here::
     InteractionForce ─f_ext─┬──────────────▶ controller ──τ──▶ MultibodyPlant
     Disturbance ──d──▶ Adder ─▶ EndEffectorForce ───────────────▲   │
                                                                     q, v
+
 with the controller sampled when ``control.sampled`` is true (its
 measured joints, observer and timer in :mod:`safeadmit_drake.sampled_arm_diagram`),
 and the single-link testbed, whose controller is sampled, in

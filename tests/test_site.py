@@ -24,14 +24,17 @@ def _load_checker():
 
 check_site = _load_checker()
 
+RUN_FIGURES = ["proposed_tracking.png", "proposed_admittance.png", "proposed_forces.png"]
+"""The figures ``safeadmit run`` draws of the proposed controller."""
+
 FIGURE_PAGES = {
     "index.html": ["proposed_tracking.png", "comparison_control.png"],
-    "getting-started.html": ["proposed_tracking.png", "proposed_admittance.png", "proposed_forces.png"],
-    "results/paper-tracking.html": ["proposed_tracking.png", "proposed_admittance.png", "proposed_forces.png"],
+    "getting-started.html": RUN_FIGURES,
+    "results/paper-tracking.html": RUN_FIGURES,
     "results/paper-comparison.html": ["comparison_trajectories.png", "comparison_control.png"],
     "results/hardware-single-link.html": ["proposed_tracking.png", "proposed_forces.png"],
     "results/panda-box.html": ["proposed_tracking.png", "comparison_trajectories.png"],
-    "results/fr3-box.html": ["proposed_tracking.png", "proposed_admittance.png", "proposed_forces.png"],
+    "results/fr3-box.html": RUN_FIGURES,
     "safety.html": ["margins.png"],
 }
 """Each page with figures, and the images (by file name) it must show."""

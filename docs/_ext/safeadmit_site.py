@@ -3,8 +3,8 @@
 Each job below is a ``safeadmit`` command (a named scenario's run, a recorded
 Meshcat replay, a verification campaign) whose output folder is
 ``docs/_generated/JOB``. A folder is reused only when its key, a hash of the
-library's source, the shipped models and scenarios, this file, the installed
-Drake and the job's own arguments, is the current one: a figure and its
+library's source, the shipped models and scenarios, the installed Drake and
+robot packages and the job's own arguments, is the current one: a figure and its
 numbers cannot outlive the code that made them. The tables the pages include
 are then written from the runs' ``summary.json``
 (``docs/_generated/tables/*.md``).
@@ -40,13 +40,32 @@ JOBS = {
     "paper-comparison": ["run", "paper-comparison"],
     "paper-comparison-tight": ["run", "paper-comparison-tight"],
     "hardware-single-link": ["run", "hardware-single-link"],
-    "hardware-single-link-true-force": ["run", "hardware-single-link", "--set", "hardware.force_feedback=true"],
+    "hardware-single-link-true-force": [
+        "run",
+        "hardware-single-link",
+        "--set",
+        "hardware.force_feedback=true",
+    ],
     "panda-box": ["run", "panda-box"],
     "fr3-box": ["run", "fr3-box"],
     "replay-two-link": ["run", "paper-tracking", "--record", "{out}/two-link.html"],
-    "replay-panda": ["run", "panda-box", "--set", "controllers=[proposed]", "--record", "{out}/panda-box.html"],
+    "replay-panda": [
+        "run",
+        "panda-box",
+        "--set",
+        "controllers=[proposed]",
+        "--record",
+        "{out}/panda-box.html",
+    ],
     "campaign": [
-        "verify", "paper-tracking", "--controllers", CONTROLLERS, "--runs", str(CAMPAIGN_RUNS), "--workers", "2",
+        "verify",
+        "paper-tracking",
+        "--controllers",
+        CONTROLLERS,
+        "--runs",
+        str(CAMPAIGN_RUNS),
+        "--workers",
+        "2",
     ],
 }
 """Job name → the ``safeadmit`` arguments; ``{out}`` is the job's folder (``--out`` is added)."""
@@ -61,8 +80,11 @@ def code_key():
     """A hash of everything the runs' results depend on but their arguments."""
     digest = hashlib.sha256()
     files = sorted(
-        [*(ROOT / "safeadmit_drake").rglob("*.py"), *(ROOT / "safeadmit_drake").rglob("*.yaml"),
-         *(ROOT / "models").glob("*.urdf"), pathlib.Path(__file__)]
+        [
+            *(ROOT / "safeadmit_drake").rglob("*.py"),
+            *(ROOT / "safeadmit_drake").rglob("*.yaml"),
+            *(ROOT / "models").glob("*.urdf"),
+        ]
     )
     for path in files:
         digest.update(str(path.relative_to(ROOT)).encode() + b"\0" + path.read_bytes() + b"\0")
@@ -191,23 +213,36 @@ def _proposed(name):
 
 
 def tracking_table(name):
-    """The proposed controller's figures of one run, as the README's 'figure | value' table."""
+    """The proposed controller's figures of one run, as a 'figure | value' table."""
     run = _proposed(name)
     events = run.get("switch_events") or []
     span = f", {events[0]['time']:.1f} s to {events[-1]['time']:.1f} s" if events else ""
     rows = [
-        ("max h of the end effector (`max_constraint_value`)", f"**{_signed(run['max_constraint_value'])} m**"),
+        (
+            "max h of the end effector (`max_constraint_value`)",
+            f"**{_signed(run['max_constraint_value'])} m**",
+        ),
         ("max h of the reference against k_c − D̄", f"**{_signed(run['max_reference_constraint_value'])} m**"),
         ("mode switches", f"{run['mode_switches']}{span}"),
         ("max \\|guard\\| at the switch events", _number(run.get("max_abs_guard_at_switch"), 2)),
-        ("max \\|ξ − ξ_r\\| against D̄", f"{_number(run['max_tracking_deviation'], 2)} m, "
-         f"D̄ = {_number(run['reference_envelope'], 3)}"),
-        ("ISE / IAE / ITSE / ITAE of ξ − ξ_d",
-         " / ".join(_number(run[k]) for k in ("ise", "iae", "itse", "itae"))),
-        ("RMS and total variation of τ", f"{_number(run['rms_control'], 3)}, {_number(run['control_total_variation'])}"),
+        (
+            "max \\|ξ − ξ_r\\| against D̄",
+            f"{_number(run['max_tracking_deviation'], 2)} m, D̄ = {_number(run['reference_envelope'], 3)}",
+        ),
+        (
+            "ISE / IAE / ITSE / ITAE of ξ − ξ_d",
+            " / ".join(_number(run[k]) for k in ("ise", "iae", "itse", "itae")),
+        ),
+        (
+            "RMS and total variation of τ",
+            f"{_number(run['rms_control'], 3)}, {_number(run['control_total_variation'])}",
+        ),
         ("verdict", f"{run.get('verdict')} ({run.get('verdict_basis')})"),
-        ("simulator steps, wall time", f"{run['num_steps']:,}, {run['wall_time_s']:.2f} s "
-         f"(real-time factor {run['realtime_factor']:.3g})"),
+        (
+            "simulator steps, wall time",
+            f"{run['num_steps']:,}, {run['wall_time_s']:.2f} s "
+            f"(real-time factor {run['realtime_factor']:.3g})",
+        ),
     ]
     return _table(["figure", "value"], rows)
 
@@ -222,25 +257,56 @@ def variants_table():
         ("`--set force.profile=paper-literal`", "paper-tracking-literal-profile"),
     ):
         run = _proposed(name)
-        rows.append([label, _signed(run["max_constraint_value"]), _signed(run["max_reference_constraint_value"]),
-                     _number(run["mode_switches"]), _number(run["max_tracking_deviation"], 3),
-                     _number(run["ise"]), str(run.get("verdict"))])
-    return _table(["run", "max h (m)", "max h_ref (m)", "switches", "max \\|ξ − ξ_r\\|", "ISE", "verdict"], rows)
+        rows.append(
+            [
+                label,
+                _signed(run["max_constraint_value"]),
+                _signed(run["max_reference_constraint_value"]),
+                _number(run["mode_switches"]),
+                _number(run["max_tracking_deviation"], 3),
+                _number(run["ise"]),
+                str(run.get("verdict")),
+            ]
+        )
+    return _table(
+        ["run", "max h (m)", "max h_ref (m)", "switches", "max \\|ξ − ξ_r\\|", "ISE", "verdict"], rows
+    )
 
 
 def hardware_table():
     """The single link with the estimated force and with the true force."""
     rows = []
-    for label, name in (("estimated force (observer)", "hardware-single-link"),
-                        ("true force (`hardware.force_feedback=true`)", "hardware-single-link-true-force")):
+    for label, name in (
+        ("estimated force (observer)", "hardware-single-link"),
+        ("true force (`hardware.force_feedback=true`)", "hardware-single-link-true-force"),
+    ):
         run = _proposed(name)
         position = run["max_position"][0] if run.get("max_position") else None
-        rows.append([label, _number(position, 4), _signed(run["max_constraint_value"]),
-                     _number(run["mode_switches"]), _number(run.get("force_estimate_rms_error"), 3),
-                     _number(run.get("controller_step_time_median_s"), 3),
-                     _number(run.get("controller_step_time_p99_s"), 3), _number(run["rms_control"], 3)])
-    return _table(["run", "max \\|θ\\| (rad)", "max h (rad)", "switches", "force estimate RMS error (N)",
-                   "update median (s)", "update p99 (s)", "RMS voltage (V)"], rows)
+        rows.append(
+            [
+                label,
+                _number(position, 4),
+                _signed(run["max_constraint_value"]),
+                _number(run["mode_switches"]),
+                _number(run.get("force_estimate_rms_error"), 3),
+                _number(run.get("controller_step_time_median_s"), 3),
+                _number(run.get("controller_step_time_p99_s"), 3),
+                _number(run["rms_control"], 3),
+            ]
+        )
+    return _table(
+        [
+            "run",
+            "max \\|θ\\| (rad)",
+            "max h (rad)",
+            "switches",
+            "force estimate RMS error (N)",
+            "update median (s)",
+            "update p99 (s)",
+            "RMS voltage (V)",
+        ],
+        rows,
+    )
 
 
 def fr3_table():
@@ -251,14 +317,24 @@ def fr3_table():
         ("max h (m)", _signed(run.get("max_constraint_value"))),
         ("max h_ref (m)", _signed(run.get("max_reference_constraint_value"))),
         ("mode switches", _number(run.get("mode_switches"))),
-        ("max \\|ξ − ξ_r\\| against D̄", f"{_number(run.get('max_tracking_deviation'), 3)}, "
-         f"D̄ = {_number(run.get('reference_envelope'), 3)}"),
+        (
+            "max \\|ξ − ξ_r\\| against D̄",
+            f"{_number(run.get('max_tracking_deviation'), 3)}, "
+            f"D̄ = {_number(run.get('reference_envelope'), 3)}",
+        ),
         ("force estimate RMS error (N)", _number(run.get("force_estimate_rms_error"), 3)),
-        ("controller update, median / p99 (s)", f"{_number(run.get('controller_step_time_median_s'), 3)} / "
-         f"{_number(run.get('controller_step_time_p99_s'), 3)}"),
-        ("orientation drift (rad), joint margin (rad), max \\|τ\\|/τ̄",
-         ", ".join(_number(run.get(k), 3) for k in ("orientation_drift", "joint_limit_margin",
-                                                    "torque_limit_fraction"))),
+        (
+            "controller update, median / p99 (s)",
+            f"{_number(run.get('controller_step_time_median_s'), 3)} / "
+            f"{_number(run.get('controller_step_time_p99_s'), 3)}",
+        ),
+        (
+            "orientation drift (rad), joint margin (rad), max \\|τ\\|/τ̄",
+            ", ".join(
+                _number(run.get(k), 3)
+                for k in ("orientation_drift", "joint_limit_margin", "torque_limit_fraction")
+            ),
+        ),
         ("verdict", str(run.get("verdict"))),
     ]
     return _table(["figure", "value"], rows)
@@ -271,8 +347,15 @@ def speed_table():
         for controller, run in summary(name)["runs"].items():
             if run.get("status") != "completed":
                 continue
-            rows.append([f"`{name}`", controller, _number(run["num_steps"]), f"{run['wall_time_s']:.2f}",
-                         f"{run['realtime_factor']:.3g}"])
+            rows.append(
+                [
+                    f"`{name}`",
+                    controller,
+                    _number(run["num_steps"]),
+                    f"{run['wall_time_s']:.2f}",
+                    f"{run['realtime_factor']:.3g}",
+                ]
+            )
     return _table(["scenario", "controller", "steps", "wall time (s)", "real-time factor"], rows)
 
 
@@ -293,8 +376,25 @@ def campaign_table():
         worst = max(values) if values else math.nan
         median = sorted(values)[len(values) // 2] if values else math.nan
         table.append([controller, str(len(runs)), str(failed), str(unsafe), _signed(worst), _signed(median)])
-    return _table(["controller", "runs", "failed", "left the box (`unsafe`)", "worst max h (m)",
-                   "median max h (m)"], table)
+    return _table(
+        ["controller", "runs", "failed", "left the box (`unsafe`)", "worst max h (m)", "median max h (m)"],
+        table,
+    )
+
+
+def campaign_worst_table():
+    """Each controller's worst case: its value, the value replayed from its file, the command."""
+    rows = []
+    for line in (GENERATED / "campaign" / "log.txt").read_text().splitlines():
+        if not line.startswith("worst "):
+            continue
+        head, command = line.split("): ", 1)
+        label, values = head.split(": ", 1)
+        _, controller, objective = label.split(" ")
+        recorded, replayed = values.split(" (replayed ")
+        command = command.replace(str(GENERATED / "campaign" / "run"), "CAMPAIGN")
+        rows.append([controller, objective, recorded, replayed, f"`{command}`"])
+    return _table(["controller", "objective", "worst", "replayed from its file", "replay"], rows)
 
 
 TABLES = {
@@ -303,11 +403,13 @@ TABLES = {
     "paper-comparison": lambda: comparison_table("paper-comparison"),
     "paper-comparison-tight": lambda: comparison_table("paper-comparison-tight"),
     "hardware-single-link": hardware_table,
-    "panda-box": lambda: comparison_table("panda-box", COMPARISON_COLUMNS[:3] + COMPARISON_COLUMNS[3:4]
-                                          + COMPARISON_COLUMNS[6:8] + ARM_COLUMNS),
+    "panda-box": lambda: comparison_table(
+        "panda-box", COMPARISON_COLUMNS[:3] + COMPARISON_COLUMNS[3:4] + COMPARISON_COLUMNS[6:8] + ARM_COLUMNS
+    ),
     "fr3-box": fr3_table,
     "speed": speed_table,
     "campaign": campaign_table,
+    "campaign-worst": campaign_worst_table,
 }
 
 

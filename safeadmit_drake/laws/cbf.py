@@ -303,7 +303,7 @@ def hocbf_filter(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS)
 
 
 def hocbf_qp(a_nom, xi, xi_dot, k, k_dot, k_ddot, params=DEFAULT_PARAMETERS, solver=None):
-    """Solve the HOCBF QP ``min ‖a_r - a_nom‖² s.t. G a_r ≤ w`` with Drake.
+    """Solve the HOCBF QP ``min ‖a_r - a_nom‖²`` subject to ``G a_r ≤ w`` with Drake.
 
     Builds a ``MathematicalProgram`` from :func:`hocbf_constraints` and solves
     it with OSQP (tolerances 1e-12, about 1e-10 on the solution; polishing

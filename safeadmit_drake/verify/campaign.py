@@ -4,7 +4,7 @@ A :class:`Campaign` declares the distribution of everything it varies
 around a base scenario, each as a :class:`Range` (uniform on ``[low,
 high)``); a range left null keeps the base scenario's value. Named
 campaigns are YAML files in ``safeadmit_drake/verify/campaigns/``:
-``within-assumptions`` stays inside the paper's assumptions (|f_i| ≤ f̄_i
+``within-assumptions`` stays inside the paper's assumptions (``|f_i| ≤ f̄_i``
 with a rate bound, ‖d‖∞ ≤ D, ξ_d in the shrunken set, a small model
 mismatch), and each other campaign breaks one of them.
 

@@ -284,7 +284,7 @@ def write_report(path, heading, items, worst_cases, notes, paired="", paired_swi
     lines += [
         "Violations: runs whose verdict is unsafe, max h > 0 (the arm leaves the box) beyond the error",
         "bound of the figure; inconclusive: runs whose max h lies within its error bound of 0, or whose",
-        "check run disagrees (README, the verdict). Reference violations: max h_ref, against the",
+        "check run disagrees (docs/cli.md, the verdict). Reference violations: max h_ref, against the",
         "shrunken bound k_c − D̄, beyond the run's numerical tolerance (witness isolation window × the",
         "reference's largest speed). A crossing stands unless the same sample, run with 100 times finer",
         "accuracies, stays inside (the smallest 20 crossings per call are run so); only those that",

@@ -178,8 +178,8 @@ class SampleSpace:
     def extreme(self):
         """The sample at the campaign's extreme for the design conditions.
 
-        The smallest box (lowest offset scale, largest |amplitude|) and ξ_d
-        at the largest |fraction|: where eq.A2cond and the shrunken set are
+        The smallest box (lowest offset scale, largest ``|amplitude|``) and ξ_d
+        at the largest ``|fraction|``: where eq.A2cond and the shrunken set are
         tightest.
         """
         theta = np.full(self.size, 0.5)
