@@ -159,17 +159,29 @@ def summary(name):
 
 
 def _number(value, digits=4):
+    """A figure to ``digits`` significant digits; thousands whole, with separators."""
     if value is None:
         return "–"
-    if isinstance(value, int):
-        return f"{value:,}"
-    if value != 0 and (abs(value) < 1e-3 or abs(value) >= 1e5):
-        return f"{value:+.2e}" if digits < 0 else f"{value:.2e}"
-    return f"{value:.{digits}g}"
+    if isinstance(value, int) or abs(value) >= 10 ** (digits - 1):
+        return f"{value:,.0f}"
+    if value != 0 and abs(value) < 1e-3:
+        return f"{value:.2e}"
+    return f"{value:#.{digits}g}" if abs(value) >= 1 else f"{value:.{digits}g}"
 
 
 def _signed(value):
-    return "–" if value is None else (f"{value:+.2e}" if abs(value) < 1e-3 else f"{value:+.4f}")
+    """A constraint value (m or rad) with its sign, the minus sign typeset."""
+    if value is None:
+        return "–"
+    text = f"{value:+.2e}" if value != 0 and abs(value) < 1e-3 else f"{value:+.4f}"
+    return text.replace("-", "−")
+
+
+def _duration(seconds):
+    """A wall time of microseconds or milliseconds, in its unit."""
+    if seconds is None:
+        return "–"
+    return f"{seconds * 1e6:.0f} µs" if seconds < 1e-3 else f"{seconds * 1e3:.2f} ms"
 
 
 COMPARISON_COLUMNS = [
@@ -289,8 +301,8 @@ def hardware_table():
                 _signed(run["max_constraint_value"]),
                 _number(run["mode_switches"]),
                 _number(run.get("force_estimate_rms_error"), 3),
-                _number(run.get("controller_step_time_median_s"), 3),
-                _number(run.get("controller_step_time_p99_s"), 3),
+                _duration(run.get("controller_step_time_median_s")),
+                _duration(run.get("controller_step_time_p99_s")),
                 _number(run["rms_control"], 3),
             ]
         )
@@ -301,8 +313,8 @@ def hardware_table():
             "max h (rad)",
             "switches",
             "force estimate RMS error (N)",
-            "update median (s)",
-            "update p99 (s)",
+            "update median",
+            "update p99",
             "RMS voltage (V)",
         ],
         rows,
@@ -324,9 +336,9 @@ def fr3_table():
         ),
         ("force estimate RMS error (N)", _number(run.get("force_estimate_rms_error"), 3)),
         (
-            "controller update, median / p99 (s)",
-            f"{_number(run.get('controller_step_time_median_s'), 3)} / "
-            f"{_number(run.get('controller_step_time_p99_s'), 3)}",
+            "controller update wall time, median / p99",
+            f"{_duration(run.get('controller_step_time_median_s'))} / "
+            f"{_duration(run.get('controller_step_time_p99_s'))}",
         ),
         (
             "orientation drift (rad), joint margin (rad), max \\|τ\\|/τ̄",
