@@ -28,7 +28,7 @@ from sphinx.util import logging
 DOCS = pathlib.Path(__file__).resolve().parents[1]
 ROOT = DOCS.parent
 GENERATED = DOCS / "_generated"
-CAMPAIGN_RUNS = 100
+CAMPAIGN_RUNS = 40
 """Monte Carlo runs per controller of the site's campaign (the full record on the Safety page has 1,000)."""
 CONTROLLERS = "proposed,invariance,ablf,ppc,cbf"
 
