@@ -28,7 +28,7 @@ extensions = [
     "safeadmit_site",
 ]
 
-exclude_patterns = ["_build", "_generated", "_ext", "README.md", "notebooks/results", "**.ipynb_checkpoints"]
+exclude_patterns = ["_build", "_generated", "_ext", "notebooks/results", "**.ipynb_checkpoints"]
 templates_path = ["_templates"]
 
 # MyST: Markdown pages, and the notebooks executed at build time through jupyter-cache. The cache
@@ -40,6 +40,7 @@ nb_execution_cache_path = str(DOCS / "_build" / ".jupyter_cache" / code_key()[:1
 nb_execution_timeout = 900
 nb_execution_raise_on_error = True
 nb_merge_streams = True
+nb_render_markdown_format = "gfm"  # the notebooks' Markdown outputs are tables
 # The notebooks write their run folders here, not beside themselves; the sweeps use both cores.
 os.environ["SAFEADMIT_NB_OUT"] = str(DOCS / "_build" / "notebook-outputs")
 os.environ.setdefault("SAFEADMIT_NB_WORKERS", "2")
@@ -64,7 +65,7 @@ html_theme_options = {
     "navigation_with_keys": False,
     "show_toc_level": 2,
     "navbar_align": "left",
-    "header_links_before_dropdown": 7,
+    "header_links_before_dropdown": 6,
     "secondary_sidebar_items": ["page-toc"],
     "footer_start": ["copyright"],
     "footer_end": ["sphinx-version"],

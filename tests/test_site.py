@@ -28,7 +28,7 @@ RUN_FIGURES = ["proposed_tracking.png", "proposed_admittance.png", "proposed_for
 """The figures ``safeadmit run`` draws of the proposed controller."""
 
 FIGURE_PAGES = {
-    "index.html": ["proposed_tracking.png", "comparison_control.png"],
+    "index.html": ["proposed_tracking.png", "comparison_trajectories.png"],
     "getting-started.html": RUN_FIGURES,
     "results/paper-tracking.html": RUN_FIGURES,
     "results/paper-comparison.html": ["comparison_trajectories.png", "comparison_control.png"],
