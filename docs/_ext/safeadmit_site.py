@@ -462,6 +462,7 @@ def substitutions():
         values[f"{key}_max_position"] = f"{max(run['max_position']):.4f}"
         values[f"{key}_deviation"] = _number(run["max_tracking_deviation"], 2)
     values["campaign_runs"] = str(CAMPAIGN_RUNS)
+    values["campaign_command"] = f"`safeadmit {' '.join(JOBS['campaign'])} --out CAMPAIGN`"
     return values
 
 
