@@ -8,6 +8,7 @@ import html.parser
 import importlib.util
 import os
 import pathlib
+import re
 
 import pytest
 
@@ -133,8 +134,9 @@ def test_each_listed_page_exists(site, page):
 def test_each_figure_page_shows_its_images(site, page):
     shown = {}
     for src in _elements(page).images:
-        target = (site / page).parent / src
-        shown[pathlib.PurePosixPath(src).name] = target
+        # Sphinx numbers images of the same name from different folders: proposed_tracking2.png.
+        name = re.sub(r"\d+\.png$", ".png", pathlib.PurePosixPath(src).name)
+        shown[name] = (site / page).parent / src
     for name in FIGURE_PAGES[page]:
         assert name in shown, f"{page} shows no {name}: {sorted(shown)}"
         assert shown[name].is_file() and shown[name].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
