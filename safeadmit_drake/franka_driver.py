@@ -25,7 +25,9 @@ itself); the run's :class:`~safeadmit_drake.simulate.RunFailure` says why and wh
 log up to that cycle is kept.
 """
 
+import contextlib
 import math
+import os
 import re
 import time
 
@@ -107,6 +109,10 @@ class FrankaDriver:
     def run(self):
         """Drive one motion of ``scenario.duration`` s of robot time; the :class:`SimulationResult`.
 
+        libfranka raises the calling thread to its highest real-time priority (``SCHED_FIFO``)
+        whenever it may, with ``kIgnore`` too; the thread's scheduling is restored when the
+        motion ends, so the process (a test suite, a notebook) goes on as it was.
+
         Raises
         ------
         ScenarioError
@@ -114,6 +120,10 @@ class FrankaDriver:
             initial joint positions (no motion is started), or ``--robot`` when the robot
             cannot be reached or its torque control started.
         """
+        with _thread_scheduling_kept():
+            return self._run()
+
+    def _run(self):
         import pylibfranka
 
         scenario, driver = self.scenario, self.driver
@@ -277,3 +287,14 @@ class FrankaDriver:
         else:
             result.verdict = failed_run()
         return result
+
+
+@contextlib.contextmanager
+def _thread_scheduling_kept():
+    """Restore the calling thread's scheduling policy and priority on exit."""
+    policy, parameters = os.sched_getscheduler(0), os.sched_getparam(0)
+    try:
+        yield
+    finally:
+        if (os.sched_getscheduler(0), os.sched_getparam(0)) != (policy, parameters):
+            os.sched_setscheduler(0, policy, parameters)

@@ -45,8 +45,11 @@ def _drive(tmp_path, scenario, faults=None, push=None, view=None):
 
 def test_the_stand_in_runs_the_controller_once_per_packet_and_keeps_the_pushed_hand_in_its_box(tmp_path):
     scenario = load_scenario("fr3-box", overrides=PUSHED, duration=1.0)
+    scheduling = os.sched_getscheduler(0), os.sched_getparam(0)
     result, process = _drive(tmp_path, scenario)
     assert process.poll() is not None  # stopped at the end
+    # libfranka made this thread SCHED_FIFO for the motion where it could; the driver restores it.
+    assert (os.sched_getscheduler(0), os.sched_getparam(0)) == scheduling
     assert result.failure is None
     # One cycle per packet, 1 ms of robot time each, whatever the wall time of a cycle.
     np.testing.assert_allclose(result.step_time, np.arange(1001) * PERIOD, rtol=0, atol=1e-12)
@@ -112,7 +115,10 @@ def test_each_fault_ends_the_motion_within_one_cycle_with_its_message_and_the_lo
 ):
     if fault == "a NaN torque":
         _nan_torque_from(monkeypatch, FAULT_AT)
-    scenario = load_scenario("fr3-box", overrides=[*PUSHED, "driver.max_cycle_time=0.05"], duration=1.0)
+    # The stall (80 ms) against a 50 ms limit; the other faults with a limit no loaded machine's
+    # cycle reaches, so killing and reaping the stand-in is never taken for a stall.
+    limit = 0.05 if fault == "a stalled controller" else 1.0
+    scenario = load_scenario("fr3-box", overrides=[*PUSHED, f"driver.max_cycle_time={limit}"], duration=1.0)
     result, _ = _drive(tmp_path, scenario, faults, push)
     assert result.failure is not None and message in result.failure.reason
     assert result.failure.reason.startswith("safety_monitor:" if fault == "a NaN torque" else "watchdog:")
