@@ -17,18 +17,16 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from safeadmit_drake.laws.compiled_redundancy import OK, redundant_arm_terms
 from safeadmit_drake.laws.redundancy import (
     POSTURE_DAMPING,
     POSTURE_STIFFNESS,
     SINGULAR_TOLERANCE,
     check_conditioning,
     dynamically_consistent_inverse,
-    orientation_target,
-    posture_acceleration,
     prioritized_joint_acceleration,
     redundant_joint_acceleration,
     rotation_angle,
-    rotation_error,
 )
 
 
@@ -41,6 +39,10 @@ class TaskSpaceState:
     joints to spare also holds its end-effector orientation in the null space
     of the task: ``orientation_jacobian`` ``J_ω`` and ``orientation_rhs``
     (:func:`~safeadmit_drake.laws.redundancy.orientation_target`).
+    ``torque_map`` is ``(T_u, τ₀)`` of the computed torque
+    ``τ = T_u u + τ₀ - Jᵀ f_ext`` of a redundant arm
+    (:func:`~safeadmit_drake.laws.compiled_redundancy.redundant_arm_terms`),
+    or ``None`` where :meth:`TaskSpaceModel.computed_torque` takes the laws' own path.
     """
 
     position: np.ndarray
@@ -53,6 +55,7 @@ class TaskSpaceState:
     posture_acceleration: np.ndarray | None = None
     orientation_jacobian: np.ndarray | None = None
     orientation_rhs: np.ndarray | None = None
+    torque_map: tuple | None = None
     _inverses: dict = dataclasses.field(default_factory=dict, repr=False)
 
     def inverse(self, singular_tolerance=SINGULAR_TOLERANCE):
@@ -111,6 +114,7 @@ class TaskSpaceModel:
         self._origin = np.zeros(3)
         self._last = (None, None)
         self.num_positions = plant.num_positions()
+        self._no_gravity = np.zeros(plant.num_velocities())
         self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
         self.redundant = plant.num_velocities() > len(self.axes)
         self.nominal_posture = None
@@ -134,6 +138,35 @@ class TaskSpaceModel:
             if plant.num_velocities() - len(self.axes) >= 3:
                 # Joints to spare for the orientation too: hold the one of the nominal posture.
                 self._reference_rotation = self.orientation(nominal_posture).matrix()
+            self._compiled_arguments = self._redundant_arm_arguments()
+            # The compiled terms' machine code loaded now (compiled the first time on a machine), not in a
+            # controller's first sample.
+            self.evaluate(np.concatenate([nominal_posture, self._no_gravity]))
+
+    def _redundant_arm_arguments(self):
+        """The constant arguments of :func:`redundant_arm_terms` after the plant's terms."""
+        n = self.plant.num_velocities()
+        gains = []
+        for name in ("posture_stiffness", "posture_damping"):
+            gain = np.asarray(getattr(self, name), dtype=float)
+            if gain.shape not in ((), (n,)):
+                raise ValueError(f"{name} has shape {gain.shape}, expected a scalar or ({n},)")
+            gains.append(np.ascontiguousarray(np.broadcast_to(gain, (n,))))
+        held = self._reference_rotation is not None
+        orientation_gains = [0.0, 0.0]
+        if held:
+            for index, name in enumerate(("posture_stiffness", "posture_damping")):
+                if np.ndim(getattr(self, name)) != 0:
+                    raise ValueError(f"{name} must be a scalar when the orientation is held (its gain too)")
+                orientation_gains[index] = float(getattr(self, name))
+        return (
+            self.nominal_posture,
+            *gains,
+            self._reference_rotation if held else np.eye(3),
+            held,
+            *orientation_gains,
+            SINGULAR_TOLERANCE,
+        )
 
     def evaluate(self, x):
         """All task-space terms at plant state ``x = [q; v]``.
@@ -153,40 +186,48 @@ class TaskSpaceModel:
         )
         plant.SetPositionsAndVelocities(ctx, x)
         kV = JacobianWrtVariable.kV
-        v = x[self.num_positions :]
-        if self._reference_rotation is None:
+        if self.redundant:
+            state = self._evaluate_redundant(x, kV)
+        else:
+            v = x[self.num_positions :]
             p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
             J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[axes]
             Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[axes, 0]
-        else:
-            # The orientation is held too: one spatial Jacobian, bias and pose give both parts.
-            X_WF = plant.CalcRelativeTransform(ctx, world, frame)
-            J_spatial = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, origin, world, world)
-            bias_spatial = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, origin, world, world)
-            p = X_WF.translation()[axes]
-            J = J_spatial[3:][axes]
-            Jdot_v = bias_spatial.translational()[axes]
-        M = plant.CalcMassMatrix(ctx)
-        bias = plant.CalcBiasTerm(ctx)
-        if self._has_gravity:
-            bias = bias - plant.CalcGravityGeneralizedForces(ctx)
-        state = TaskSpaceState(p, J @ v, J, Jdot_v, M, bias, v)
-        if self.nominal_posture is not None:
-            state.posture_acceleration = posture_acceleration(
-                x[: self.num_positions],
-                v,
-                self.nominal_posture,
-                self.posture_stiffness,
-                self.posture_damping,
-            )
-        if self._reference_rotation is not None:
-            J_w = J_spatial[:3]
-            error = rotation_error(X_WF.rotation().matrix(), self._reference_rotation)
-            state.orientation_jacobian = J_w
-            state.orientation_rhs = orientation_target(
-                J_w, bias_spatial.rotational(), error, self.posture_stiffness, self.posture_damping, v
-            )
+            bias = plant.CalcBiasTerm(ctx)
+            if self._has_gravity:
+                bias = bias - plant.CalcGravityGeneralizedForces(ctx)
+            state = TaskSpaceState(p, J @ v, J, Jdot_v, plant.CalcMassMatrix(ctx), bias, v)
         self._last = (key, state)
+        return state
+
+    def _evaluate_redundant(self, x, kV):
+        """:meth:`evaluate` of a redundant arm: the plant's terms, then its laws in one compiled call."""
+        plant, ctx, frame, world, origin = self.plant, self.context, self.frame, self.world, self._origin
+        X_WF = plant.CalcRelativeTransform(ctx, world, frame)
+        J_spatial = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, origin, world, world)
+        bias_spatial = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, origin, world, world).get_coeffs()
+        M = plant.CalcMassMatrix(ctx)
+        gravity = plant.CalcGravityGeneralizedForces(ctx) if self._has_gravity else self._no_gravity
+        n_q = self.num_positions
+        status, p, xi_dot, J, Jdot_v, bias, posture, J_w, r_w, J_bar, T_u, tau0 = redundant_arm_terms(
+            x[:n_q],
+            x[n_q:],
+            self.axes,
+            X_WF.rotation().matrix(),
+            X_WF.translation(),
+            J_spatial,
+            bias_spatial,
+            M,
+            plant.CalcBiasTerm(ctx),
+            gravity,
+            *self._compiled_arguments,
+        )
+        state = TaskSpaceState(p, xi_dot, J, Jdot_v, M, bias, x[n_q:], posture)
+        if self._reference_rotation is not None:
+            state.orientation_jacobian, state.orientation_rhs = J_w, r_w
+        if status == OK:
+            state.torque_map = (T_u, tau0)
+            state._inverses[SINGULAR_TOLERANCE] = J_bar
         return state
 
     def point_state(self, x):
@@ -249,6 +290,9 @@ class TaskSpaceModel:
             At a kinematic singularity: ``det J = 0`` for the 2 × 2 case,
             ``σ_min(J) < singular_tolerance`` for a redundant arm.
         """
+        if state.torque_map is not None and singular_tolerance == SINGULAR_TOLERANCE:
+            gain, offset = state.torque_map
+            return gain @ u + offset - state.jacobian.T @ f_ext
         J = state.jacobian
         rhs = u - state.bias_acceleration
         if J.shape == (2, 2):

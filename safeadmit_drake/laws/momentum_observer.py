@@ -26,6 +26,7 @@ is the one-joint case, ``M = J_eq`` and ``h = B_eq ω``.
 """
 
 import numpy as np
+from numba import njit
 from scipy.linalg import lapack
 
 _posv = lapack.dposv
@@ -59,6 +60,51 @@ def momentum_residual_update(
     return (1.0 - np.asarray(observer_gain) * elapsed) * np.asarray(z, dtype=float) + mean_mass @ dv - (
         elapsed * integrand
     )
+
+
+@njit(cache=True, nogil=True)
+def packed_residual_update(memory, mass, v, torque, bias, damping, t, observer_gain):
+    """:func:`momentum_residual_update` on a packed memory of the last sample, compiled (numba).
+
+    Parameters
+    ----------
+    memory : (3n + n² + 1,) ndarray
+        ``[z_{k-1}, v_{k-1}, M_{k-1} (row-major), h_{k-1}, t_{k-1}]``.
+    mass : (n, n) ndarray
+        ``M(q)`` now.
+    v, torque : (n,) ndarray
+        Measured velocities now, and ``τ`` held over the interval.
+    bias, damping : (n,) ndarray
+        ``C(q, v) v - τ_g(q)`` now and the joints' viscous damping ``D``: ``h = bias + D v``.
+    t : float
+        Now.
+    observer_gain : float
+        ``K_O`` (1/s).
+
+    Returns
+    -------
+    (n + 3n + n² + 1,) ndarray
+        ``r = K_O z`` now, then the memory of a sample committed now.
+    """
+    n = v.size
+    out = np.empty(4 * n + n * n + 1)
+    z = out[n : 2 * n]
+    out[2 * n : 3 * n] = v
+    elapsed = t - memory[-1]
+    decay = 1.0 - observer_gain * elapsed
+    for i in range(n):
+        h = bias[i] + damping[i] * v[i]
+        out[3 * n + n * n + i] = h
+        momentum = 0.0
+        for j in range(n):
+            mean = 0.5 * (memory[2 * n + i * n + j] + mass[i, j])
+            momentum += mean * (v[j] - memory[n + j])
+            out[3 * n + i * n + j] = mass[i, j]
+        integrand = torque[i] - 0.5 * (memory[2 * n + n * n + i] + h)
+        z[i] = decay * memory[i] + momentum - elapsed * integrand
+        out[i] = observer_gain * z[i]
+    out[-1] = t
+    return out
 
 
 def task_force_estimate(jacobian, mass, torque, inverse=None):

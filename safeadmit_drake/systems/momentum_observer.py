@@ -4,7 +4,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem, ValueProducer
 
-from safeadmit_drake.laws.momentum_observer import momentum_residual_update, task_force_estimate
+from safeadmit_drake.laws.momentum_observer import packed_residual_update, task_force_estimate
 
 _SUCCEEDED = EventStatus.Succeeded()
 
@@ -13,12 +13,13 @@ class MomentumObserver(LeafSystem):
     """``τ̂_ext = r`` and ``f̂ = J̄ᵀ r`` from measured joint positions and velocities and the held torque.
 
     Runs :func:`~safeadmit_drake.laws.momentum_observer.momentum_residual_update`
+    (compiled: :func:`~safeadmit_drake.laws.momentum_observer.packed_residual_update`)
     every ``period`` on a model of the arm (a :class:`~safeadmit_drake.task_space.TaskSpaceModel`
     on its own plant context: ``M(q)``, ``C(q, v) v - τ_g(q)`` and ``J``
     through ``MultibodyPlant``, plus the joints' damping ``D v``); ``f̂`` is
     :func:`~safeadmit_drake.laws.momentum_observer.task_force_estimate`. At
     sample ``t_k`` it commits ``z_k`` (``r_k = K_O z_k``) with ``v_k``,
-    ``M_k``, ``h_k`` and ``f̂_k``. The outputs ``torque_estimate`` and
+    ``M_k``, ``h_k`` and ``t_k`` (one packed state) and ``f̂_k``. The outputs ``torque_estimate`` and
     ``force_estimate`` are the law evaluated from the last commit to the
     current time and inputs, so at ``t_k`` they are already ``r_k`` and
     ``f̂_k`` before the commit: a controller sampled at the same instants
@@ -63,11 +64,8 @@ class MomentumObserver(LeafSystem):
         self._q = self.DeclareVectorInputPort("measured_positions", task_model.plant.num_positions())
         self._v = self.DeclareVectorInputPort("measured_velocities", n)
         self._tau = self.DeclareVectorInputPort("actuation", n)
-        self._z = int(self.DeclareDiscreteState(n))
-        self._v_last = int(self.DeclareDiscreteState(n))
-        self._M_last = int(self.DeclareDiscreteState(n * n))
-        self._h_last = int(self.DeclareDiscreteState(n))
-        self._t_last = int(self.DeclareDiscreteState(1))
+        # [z, v, M (row-major), h, t] of the last sample committed (packed_residual_update's memory).
+        self._memory = int(self.DeclareDiscreteState(4 * n + n * n + 1 - n))
         committed = self.DeclareDiscreteState(BasicVector(np.zeros(m)))
         self._f_last = int(committed)
         self.DeclareInitializationDiscreteUpdateEvent(self._initialize)
@@ -84,54 +82,56 @@ class MomentumObserver(LeafSystem):
             "force_estimate", m, self._calc_force, prerequisites_of_calc={self._estimate.ticket()}
         )
         self.DeclareStateOutputPort("sampled_force_estimate", committed)
+        self._load_compiled_update()
 
-    def _terms(self, context):
-        """``(TaskSpaceState, h, v)`` at the measured state."""
-        v = self._v.Eval(context)
-        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), v]))
-        return kin, kin.bias_force + self._damping * v, v
+    def _load_compiled_update(self):
+        """One :func:`packed_residual_update` on the default state, discarded: its machine code is loaded now.
+
+        Loaded (or, the first time on a machine, compiled) at the first call,
+        which must not be a robot's first cycle.
+        """
+        memory = self.CreateDefaultContext().get_discrete_state().value(self._memory)
+        model = self._model
+        zeros = np.zeros(self._n)
+        kin = model.evaluate(np.concatenate([model.plant.GetPositions(model.context), zeros]))  # as in a run
+        M, h = kin.mass_matrix, kin.bias_force
+        packed_residual_update(memory, M, zeros, zeros, h, self._damping, 0.0, self._K_O)
 
     def _calc_estimate(self, context, value):
-        kin, h, v = self._terms(context)
-        n = self._n
-        discrete = context.get_discrete_state()
-        z = momentum_residual_update(
-            discrete.value(self._z),
-            discrete.value(self._M_last).reshape(n, n),
+        v = self._v.Eval(context)
+        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), v]))
+        rest = packed_residual_update(
+            context.get_discrete_state().value(self._memory),
             kin.mass_matrix,
-            discrete.value(self._v_last),
             v,
             self._tau.Eval(context),
-            discrete.value(self._h_last),
-            h,
-            context.get_time() - discrete.value(self._t_last)[0],
+            kin.bias_force,
+            self._damping,
+            context.get_time(),
             self._K_O,
         )
-        r = self._K_O * z
+        n = self._n
+        r = rest[:n]
         inverse = kin.inverse() if self._redundant else None  # J̄, shared with the controller
-        value.set_value((z, r, task_force_estimate(kin.jacobian, kin.mass_matrix, r, inverse), kin, h, v))
+        value.set_value((r, task_force_estimate(kin.jacobian, kin.mass_matrix, r, inverse), rest[n:]))
 
     def _initialize(self, context, discrete_state):
-        kin, h, v = self._terms(context)
-        discrete_state.set_value(self._v_last, v)
-        discrete_state.set_value(self._M_last, kin.mass_matrix.ravel())
-        discrete_state.set_value(self._h_last, h)
-        discrete_state.set_value(self._t_last, [context.get_time()])
+        v = self._v.Eval(context)
+        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), v]))
+        h = kin.bias_force + self._damping * v
+        memory = np.concatenate([np.zeros(self._n), v, kin.mass_matrix.ravel(), h, [context.get_time()]])
+        discrete_state.set_value(self._memory, memory)
         return _SUCCEEDED
 
     def _commit(self, context, state):
-        z, _, f, kin, h, v = self._estimate.Eval(context)
+        _, f, memory = self._estimate.Eval(context)
         discrete = state.get_mutable_discrete_state()
-        discrete.set_value(self._z, z)
-        discrete.set_value(self._v_last, v)
-        discrete.set_value(self._M_last, kin.mass_matrix.ravel())
-        discrete.set_value(self._h_last, h)
-        discrete.set_value(self._t_last, [context.get_time()])
+        discrete.set_value(self._memory, memory)
         discrete.set_value(self._f_last, f)
         return _SUCCEEDED
 
     def _calc_torque(self, context, output):
-        output.SetFromVector(self._estimate.Eval(context)[1])
+        output.SetFromVector(self._estimate.Eval(context)[0])
 
     def _calc_force(self, context, output):
-        output.SetFromVector(self._estimate.Eval(context)[2])
+        output.SetFromVector(self._estimate.Eval(context)[1])

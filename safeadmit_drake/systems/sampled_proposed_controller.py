@@ -19,14 +19,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from safeadmit_drake.laws.adaptive import (
-    active_entries,
-    adaptation_matrix,
-    switched_gain_rates,
-)
-from safeadmit_drake.laws.admittance import admittance_command, mode_matrix
-from safeadmit_drake.laws.invariance import axis_invariance_value
-from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
+from safeadmit_drake.laws.adaptive import active_entries, adaptation_matrix
+from safeadmit_drake.laws.admittance import mode_matrix
+from safeadmit_drake.laws.compiled_proposed import LAW_CODES, proposed_sample, sample_layout
+from safeadmit_drake.laws.switching import SwitchingLaw
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.systems.switched_reference_model import SwitchEvent, SwitchLog
 from safeadmit_drake.task_space import TaskSpaceModel
@@ -106,16 +102,23 @@ class SampledProposedController(LeafSystem):
         m = self._xi_d.size
         self._m = m
         self._admittance = tuple(np.asarray(a, dtype=float) for a in admittance)
-        self._period = float(period)
-        self._adaptation = adaptation_matrix(adaptation_rate, design.B_a, design.P)
-        self._box = ReferenceBox.from_arrays(
-            design.bound, design.envelope, stiff_stiffness, self._admittance[0], self._xi_d
-        )
+        bound = design.bound
+        axes = (self._xi_d, *self._admittance, bound.offset, bound.amplitude, bound.frequency, bound.phase)
         # One sample of eq.refmodels, exact for f held, per mode vector p: (A_d, B_d).
-        self._steps = {
-            modes: zero_order_hold(mode_matrix(modes, design.A_1, design.A_2), design.B_a, period)
+        steps = [
+            zero_order_hold(mode_matrix(modes, design.A_1, design.A_2), design.B_a, period)
             for modes in itertools.product((1, 2), repeat=m)
-        }
+        ]
+        self._sample_arguments = (
+            np.column_stack([*axes, np.broadcast_to(np.asarray(stiff_stiffness, dtype=float), (m,))]),
+            float(design.envelope),
+            LAW_CODES[self._law.name],
+            self._law.hysteresis,
+            np.stack([A_d for A_d, _ in steps]),
+            np.stack([B_d for _, B_d in steps]),
+            adaptation_matrix(adaptation_rate, design.B_a, design.P),
+            float(period),
+        )
         plant = task_model.plant
         n = plant.num_velocities()
         self._q = self.DeclareVectorInputPort("measured_positions", plant.num_positions())
@@ -149,56 +152,81 @@ class SampledProposedController(LeafSystem):
             self._calc_task_state,
             prerequisites_of_calc={self._q.ticket(), self._v.ticket()},
         )
+        self._layout = sample_layout(m)
+        self._no_torque_map = (np.zeros((n, m)), np.zeros(n))
+        self._load_compiled_sample()
+
+    def _load_compiled_sample(self):
+        """One :func:`proposed_sample` on the default state, discarded: its machine code is loaded now.
+
+        Loaded (or, the first time on a machine, compiled) at the first call,
+        which must not be a robot's first cycle.
+        """
+        discrete = self.CreateDefaultContext().get_discrete_state()
+        model = self._model
+        kin = model.evaluate(  # the arrays of a run
+            np.concatenate([model.plant.GetPositions(model.context), np.zeros(model.plant.num_velocities())])
+        )
+        proposed_sample(
+            0.0,
+            kin.position,
+            kin.velocity,
+            np.zeros(self._m),
+            discrete.value(self._reference),
+            discrete.value(self._mode),
+            discrete.value(self._estimates),
+            *(kin.torque_map or self._no_torque_map),
+            kin.jacobian,
+            *self._sample_arguments,
+        )
 
     def _update(self, context, state):
-        """The sample at ``t_k`` (steps 1-4 of the class docstring).
+        """The sample at ``t_k`` (steps 1-4 of the class docstring, in :func:`proposed_sample`).
 
         On entry ``state`` holds a copy of the context's state (Drake's
         contract for an unrestricted update); ``E_r,k``, ``p`` and the gain
         estimates are read from it and overwritten.
         """
-        m = self._m
         t = context.get_time()
         kin = self._model.evaluate(np.concatenate([self._q.Eval(context), self._v.Eval(context)]))
-        E = np.concatenate([kin.position - self._xi_d, kin.velocity])
         f = self._force.Eval(context)
         discrete = state.get_mutable_discrete_state()
-        E_r = discrete.get_vector(self._reference).CopyToVector()
-        modes = discrete.get_vector(self._mode).CopyToVector()
-
-        # 1. The switching law of each axis on Φ_max of eq.Phidef (as SwitchedReferenceModel's guards).
-        e_r, e_r_dot, force = E_r[:m].tolist(), E_r[m:].tolist(), f.tolist()
-        new_modes, phis = [], []
-        for i, mode in enumerate(int(p) for p in modes):
-            upper, lower = self._box.axis_terms(t, i, e_r[i], e_r_dot[i], force[i])
-            phi = axis_invariance_value(upper, lower)
-            guard = self._law.guard(mode, upper, lower, phi)
-            p = self._law.next_mode(mode, guard)
-            if p != mode:
-                log = state.get_mutable_abstract_state(self._log)
-                log.set_value(SwitchLog(SwitchEvent(t, i, mode, p, phi, guard), log.get_value()))
-            new_modes.append(p)
-            phis.append(phi)
-        p = tuple(new_modes)
-
-        # 2. u_c = K_p E + f (eq:control), u of eq.erroradmittance, τ of eq.controlinput.
-        estimates = discrete.get_vector(self._estimates).CopyToVector()
-        entries = active_entries(p)
-        K = estimates[entries].reshape(m, 2 * m)
-        mass, damping, stiffness = self._admittance
-        u = admittance_command(E[:m], E[m:], K @ E + f, mass, damping, stiffness)
-        discrete.set_value(self._torque, TaskSpaceModel.computed_torque(kin, u, f))
-        discrete.set_value(self._phi, phis)
-
-        # 3. E_r,k+1 = A_d E_r,k + B_d f_k (eq.refmodels under mode p, zero-order hold).
-        A_d, B_d = self._steps[p]
-        discrete.set_value(self._reference, A_d @ E_r + B_d @ f)
-
-        # 4. K̇_p = -Γ B_aᵀ 𝒫 e_a Eᵀ (eq.Kuplaw) on the active rows, e_a = E - E_r,k: one Euler step.
-        rates = switched_gain_rates(self._adaptation, E - E_r, E, p)
-        discrete.set_value(self._estimates, estimates + self._period * rates.ravel())
-        discrete.set_value(self._mode, [float(value) for value in p])
+        modes = discrete.value(self._mode)
+        torque_map = kin.torque_map or self._no_torque_map
+        out = proposed_sample(
+            t,
+            kin.position,
+            kin.velocity,
+            f,
+            discrete.value(self._reference),
+            modes,
+            discrete.value(self._estimates),
+            *torque_map,
+            kin.jacobian,
+            *self._sample_arguments,
+        )
+        layout = self._layout
+        new_modes = out[layout["modes"]]
+        if out[-1]:
+            phis, guards = out[layout["phis"]].tolist(), out[layout["guards"]].tolist()
+            self._log_switches(t, state, modes.tolist(), new_modes.tolist(), phis, guards)
+        if kin.torque_map is None:  # the laws' own path (not a redundant arm, or near a singularity)
+            discrete.set_value(self._torque, TaskSpaceModel.computed_torque(kin, out[layout["command"]], f))
+        else:
+            discrete.set_value(self._torque, out[layout["torque"]])
+        discrete.set_value(self._reference, out[layout["reference"]])
+        discrete.set_value(self._mode, new_modes)
+        discrete.set_value(self._estimates, out[layout["estimates"]])
+        discrete.set_value(self._phi, out[layout["phis"]])
         return _SUCCEEDED
+
+    def _log_switches(self, t, state, modes, new_modes, phis, guards):
+        """A :class:`SwitchEvent` at ``t`` for each axis whose mode changed."""
+        log = state.get_mutable_abstract_state(self._log)
+        for i, (mode, p) in enumerate(zip(modes, new_modes, strict=True)):
+            if p != mode:
+                event = SwitchEvent(t, i, int(mode), int(p), phis[i], guards[i])
+                log.set_value(SwitchLog(event, log.get_value()))
 
     def _calc_gain(self, context, output):
         discrete = context.get_discrete_state()
