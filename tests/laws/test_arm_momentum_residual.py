@@ -1,7 +1,11 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.laws.momentum_observer import momentum_residual_update, task_force_estimate
+from safeadmit_drake.laws.momentum_observer import (
+    momentum_residual_update,
+    packed_residual_update,
+    task_force_estimate,
+)
 from safeadmit_drake.laws.residual_observer import residual_update
 
 T = 1e-3
@@ -184,3 +188,25 @@ def test_a_tall_jacobian_gives_the_least_squares_force():
     f = task_force_estimate(J, np.eye(1), np.array([5.0]))
     np.testing.assert_allclose(J.T @ f, [5.0])
     np.testing.assert_allclose(f, [1.0, 2.0, 0.0])  # the least-norm force
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_packed_compiled_update_is_the_law(seed):
+    """packed_residual_update: z_k of momentum_residual_update, r_k = K_O z_k, and the memory of a commit."""
+    rng = np.random.default_rng(seed)
+    n, gain, t_last, elapsed = 7, 100.0, 2.0, T
+    A, B = rng.normal(size=(2, n, n))
+    M_last, M = A @ A.T + n * np.eye(n), B @ B.T + n * np.eye(n)
+    z, v_last, h_last, v, tau, bias, damping = rng.normal(size=(7, n))
+    damping = np.abs(damping)
+    memory = np.concatenate([z, v_last, M_last.ravel(), h_last, [t_last]])
+    out = packed_residual_update(memory, np.asfortranarray(M), v, tau, bias, damping, t_last + elapsed, gain)
+    h = bias + damping * v
+    z_law = momentum_residual_update(z, M_last, M, v_last, v, tau, h_last, h, elapsed, gain)
+    # A sum of n products of terms of order n: a hundred ulps of its largest term.
+    np.testing.assert_allclose(out[:n], gain * z_law, rtol=0, atol=100 * np.finfo(float).eps * gain * n * n)
+    np.testing.assert_allclose(out[n : 2 * n], z_law, rtol=0, atol=100 * np.finfo(float).eps * n * n)
+    np.testing.assert_array_equal(out[2 * n : 3 * n], v)
+    np.testing.assert_array_equal(out[3 * n : 3 * n + n * n], M.ravel())
+    np.testing.assert_array_equal(out[3 * n + n * n : -1], h)
+    assert out[-1] == t_last + elapsed

@@ -1,13 +1,19 @@
+import dataclasses
+import importlib.metadata
+
 import numpy as np
 import pytest
 
 from safeadmit_drake.arms import make_arm
 from safeadmit_drake.controllers import proposed
-from safeadmit_drake.laws.admittance import mode_matrix
+from safeadmit_drake.laws.admittance import admittance_command, mode_matrix
+from safeadmit_drake.laws.compiled_proposed import proposed_sample
+from safeadmit_drake.laws.compiled_redundancy import redundant_arm_terms
 from safeadmit_drake.scenarios import load_scenario
 from safeadmit_drake.systems.adaptive_gain import AdaptiveGain
 from safeadmit_drake.systems.sampled_proposed_controller import SampledProposedController
 from safeadmit_drake.systems.task_space_admittance_controller import TaskSpaceAdmittanceController
+from safeadmit_drake.task_space import TaskSpaceModel
 
 T = 1e-3
 SCENARIO = load_scenario("paper-tracking")
@@ -134,3 +140,61 @@ def test_the_off_law_never_switches():
     _, after = _updated(controller, Q, V, [0.0, 0.0], reference=np.array([0.0, 0.1, 0.0, 0.7]))
     np.testing.assert_array_equal(controller.GetOutputPort("mode").Eval(after), [1.0, 1.0])
     assert controller.switch_events(after) == []
+
+
+def _redundant_controller():
+    """The sampled controller of the Panda in its box (7 joints, 3 task axes, the orientation held)."""
+    try:
+        importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("needs the robots extra (example-robot-data)")
+    scenario = load_scenario("panda-box")
+    arm = make_arm(scenario)
+    q0 = arm.initial_positions(scenario.desired_position)
+    cfg, adm = scenario.proposed, scenario.admittance
+    design = proposed.design(scenario)
+    controller = SampledProposedController(
+        arm.task_model(q0),
+        design,
+        (adm.mass, adm.damping, adm.stiffness),
+        scenario.desired_position,
+        cfg.stiff.stiffness,
+        T,
+        cfg.adaptation_rate,
+        hysteresis=cfg.hysteresis,
+    )
+    return controller, arm, q0, scenario, design
+
+
+def test_the_held_torque_of_a_redundant_arm_is_the_laws():
+    """The compiled terms and sample give the laws' torque in Python (eq.controlinput, eq.erroradmittance)."""
+    controller, arm, q0, scenario, design = _redundant_controller()
+    rng = np.random.default_rng(7)
+    q, v, f = q0 + 0.05 * rng.normal(size=q0.size), 0.2 * rng.normal(size=q0.size), np.array([2.0, -1.0, 0.5])
+    _, after = _updated(controller, q, v, f)
+    kin = dataclasses.replace(arm.task_model(q0).evaluate(np.r_[q, v]), torque_map=None, _inverses={})
+    adm = scenario.admittance
+    E = np.r_[kin.position - scenario.desired_position, kin.velocity]
+    K = design.initial_estimates[0]  # every axis in mode 1
+    u = admittance_command(E[:3], E[3:], K @ E + f, adm.mass, adm.damping, adm.stiffness)
+    expected = TaskSpaceModel.computed_torque(kin, u, f)  # the laws' own path
+    J, M = kin.jacobian, kin.mass_matrix
+    J_w = kin.orientation_jacobian
+    N = np.eye(q0.size) - kin.inverse() @ J
+    # Two backward-stable computations of one torque: eps times cond(J)² cond(M) cond(J_ω N), with room.
+    condition = np.linalg.cond(J) ** 2 * np.linalg.cond(M) * np.linalg.cond(J_w @ N)
+    tolerance = 1e3 * np.finfo(float).eps * condition * np.abs(expected).max()
+    np.testing.assert_allclose(
+        controller.GetOutputPort("actuation").Eval(after), expected, rtol=0, atol=tolerance
+    )
+
+
+def test_no_code_is_compiled_or_loaded_once_the_controller_is_built():
+    """The compiled laws are loaded when the systems are built: a robot's first cycle has no time for it."""
+    controller, _, q0, _, _ = _redundant_controller()
+    kernels = (proposed_sample, redundant_arm_terms)
+    loaded = [len(kernel.signatures) for kernel in kernels]
+    assert min(loaded) >= 1
+    for k in range(3):
+        _updated(controller, q0 + 0.01 * k, np.full(q0.size, 0.1 * k), np.array([1.0, 0.0, -1.0]), time=k * T)
+    assert [len(kernel.signatures) for kernel in kernels] == loaded
