@@ -75,5 +75,4 @@ def test_every_package_folder_is_installed():
     project = tomllib.loads((PACKAGE.parent / "pyproject.toml").read_text())
     listed = set(project["tool"]["setuptools"]["packages"])
     folders = {_module_name(path) for path in PACKAGE.rglob("__init__.py")}
-    folders.discard("safeadmit_drake.models")  # installed from models/ through package-dir
     assert folders <= listed, sorted(folders - listed)

@@ -83,7 +83,7 @@ def code_key():
         [
             *(ROOT / "safeadmit_drake").rglob("*.py"),
             *(ROOT / "safeadmit_drake").rglob("*.yaml"),
-            *(ROOT / "models").glob("*.urdf"),
+            *(ROOT / "safeadmit_drake" / "models").glob("*.urdf"),
         ]
     )
     for path in files:

@@ -79,7 +79,7 @@ class SingleLinkArm:
     The chain (amplifier, encoder, tachometer, residual observer) and the
     controller's model of the link are the scenario's ``hardware`` section.
     Its one task axis is the joint angle θ (rad). It has no fields: the link
-    is ``models/single_link_arm.urdf``, whose values the chain's constants
+    is ``safeadmit_drake/models/single_link_arm.urdf``, whose values the chain's constants
     (:mod:`~safeadmit_drake.arms.single_link_arm`) are measured with.
     """
 
