@@ -38,6 +38,13 @@ AXIS_COLUMNS = (
 )
 
 
+def axis_table(m, **columns):
+    """:func:`proposed_sample`'s ``axes`` (m × 9) from the :data:`AXIS_COLUMNS`, scalars or shape (m,)."""
+    return np.column_stack(
+        [np.broadcast_to(np.asarray(columns[name], dtype=float), (m,)) for name in AXIS_COLUMNS]
+    )
+
+
 @njit(cache=True, nogil=True)
 def _invariance_function(h, h_dot, gamma):
     """Φ of eq.Phidef (:func:`~safeadmit_drake.laws.invariance.invariance_function`)."""

@@ -21,7 +21,7 @@ from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
 from safeadmit_drake.laws.adaptive import active_entries, adaptation_matrix
 from safeadmit_drake.laws.admittance import mode_matrix
-from safeadmit_drake.laws.compiled_proposed import LAW_CODES, proposed_sample, sample_layout
+from safeadmit_drake.laws.compiled_proposed import LAW_CODES, axis_table, proposed_sample, sample_layout
 from safeadmit_drake.laws.switching import SwitchingLaw
 from safeadmit_drake.laws.zero_order_hold import zero_order_hold
 from safeadmit_drake.systems.switched_reference_model import SwitchEvent, SwitchLog
@@ -102,15 +102,25 @@ class SampledProposedController(LeafSystem):
         m = self._xi_d.size
         self._m = m
         self._admittance = tuple(np.asarray(a, dtype=float) for a in admittance)
-        bound = design.bound
-        axes = (self._xi_d, *self._admittance, bound.offset, bound.amplitude, bound.frequency, bound.phase)
+        bound, (mass, damping, stiffness) = design.bound, self._admittance
         # One sample of eq.refmodels, exact for f held, per mode vector p: (A_d, B_d).
         steps = [
             zero_order_hold(mode_matrix(modes, design.A_1, design.A_2), design.B_a, period)
             for modes in itertools.product((1, 2), repeat=m)
         ]
         self._sample_arguments = (
-            np.column_stack([*axes, np.broadcast_to(np.asarray(stiff_stiffness, dtype=float), (m,))]),
+            axis_table(
+                m,
+                desired_position=self._xi_d,
+                mass=mass,
+                damping=damping,
+                stiffness=stiffness,
+                offset=bound.offset,
+                amplitude=bound.amplitude,
+                frequency=bound.frequency,
+                phase=bound.phase,
+                stiff_stiffness=stiff_stiffness,
+            ),
             float(design.envelope),
             LAW_CODES[self._law.name],
             self._law.hysteresis,

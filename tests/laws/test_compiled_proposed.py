@@ -8,7 +8,7 @@ import pytest
 from safeadmit_drake.laws.adaptive import active_entries, switched_gain_rates
 from safeadmit_drake.laws.admittance import admittance_command
 from safeadmit_drake.laws.box_bound import BoxBound
-from safeadmit_drake.laws.compiled_proposed import LAW_CODES, proposed_sample, sample_layout
+from safeadmit_drake.laws.compiled_proposed import LAW_CODES, axis_table, proposed_sample, sample_layout
 from safeadmit_drake.laws.invariance import axis_invariance_value
 from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
 
@@ -57,18 +57,13 @@ def _problem(seed):
 
 def _compiled(problem, law, hysteresis):
     a, bound = problem["axes"], problem["bound"]
-    axes = np.column_stack(
-        [
-            a["desired_position"],
-            a["mass"],
-            a["damping"],
-            a["stiffness"],
-            bound.offset,
-            bound.amplitude,
-            bound.frequency,
-            bound.phase,
-            a["stiff_stiffness"],
-        ]
+    axes = axis_table(
+        M_AXES,
+        offset=bound.offset,
+        amplitude=bound.amplitude,
+        frequency=bound.frequency,
+        phase=bound.phase,
+        **a,
     )
     modes_list = list(itertools.product((1, 2), repeat=M_AXES))
     return proposed_sample(
