@@ -47,6 +47,11 @@ class SampledProposedController(LeafSystem):
        for ``f`` held);
     4. the active mode's gain rows take one Euler step of eq.Kuplaw.
 
+    The four steps run as one call of compiled code,
+    :func:`~safeadmit_drake.laws.compiled_proposed.proposed_sample` (the
+    same laws; a redundant arm's torque comes from the torque map of its
+    :class:`~safeadmit_drake.task_space.TaskSpaceState`).
+
     After the update at ``t_k`` the state holds ``τ_k``, ``p_k``, ``Φ_k``
     and ``E_r,k+1``. The update is also declared as a forced unrestricted
     update event, so that a harness can execute and time it from outside
