@@ -99,16 +99,16 @@ def _solve_lower(L, B):
 
 
 @_jit
-def _solve_lower_transposed(L, B):
-    """``L⁻ᵀ B`` for a lower triangular ``L``."""
+def _solve_upper(U, B):
+    """``U⁻¹ B`` for an upper triangular ``U`` (back substitution)."""
     n, k = B.shape
-    X = B.copy()
+    X = np.empty((n, k))
     for c in range(k):
         for i in range(n - 1, -1, -1):
-            s = X[i, c]
+            s = B[i, c]
             for j in range(i + 1, n):
-                s -= L[j, i] * X[j, c]
-            X[i, c] = s / L[i, i]
+                s -= U[i, j] * X[j, c]
+            X[i, c] = s / U[i, i]
     return X
 
 
@@ -155,20 +155,6 @@ def _thin_qr(X):
             for i in range(j, n):
                 Q[i, c] -= s * V[i, j]
     return Q, R
-
-
-@_jit
-def _q_r_inverse_transposed(Q, R):
-    """``Q R⁻ᵀ`` (n × k) for an upper triangular ``R``: each row ``z`` solves ``R z = q`` (backward)."""
-    n, k = Q.shape
-    Z = np.zeros((n, k))
-    for row in range(n):
-        for i in range(k - 1, -1, -1):
-            s = Q[row, i]
-            for j in range(i + 1, k):
-                s -= R[i, j] * Z[row, j]
-            Z[row, i] = s / R[i, i]
-    return Z
 
 
 @_jit
@@ -297,7 +283,7 @@ def redundant_arm_terms(
     if not ok:
         return (NOT_POSITIVE_DEFINITE,) + terms + (J_bar, T_u, tau0)
     Q, R = _thin_qr(_solve_lower(L, np.ascontiguousarray(J.T)))  # L⁻¹ Jᵀ = Q R
-    J_bar = _solve_lower_transposed(L, _q_r_inverse_transposed(Q, R))  # L⁻ᵀ Q R⁻ᵀ
+    J_bar = _solve_upper(L.T, _solve_upper(R, Q.T).T)  # L⁻ᵀ Q R⁻ᵀ
     N = np.eye(n) - _mm(J_bar, J)
     if hold_orientation:
         J2N = _mm(J_w, N)
@@ -308,7 +294,7 @@ def redundant_arm_terms(
                 frobenius2 += J2N[i, j] * J2N[i, j]
         if not _diagonal_product_squared(R2) >= (1e-16 * frobenius2) * frobenius2**2:
             return (SECONDARY_RANK,) + terms + (J_bar, T_u, tau0)
-        P = _q_r_inverse_transposed(Q2, R2)  # (J_ω N)⁺ = Q R⁻ᵀ
+        P = _solve_upper(R2, Q2.T).T  # (J_ω N)⁺ = Q R⁻ᵀ
         G = J_bar - _mm(N, _mm(P, _mm(J_w, J_bar)))
         c = _mv(N, _mv(P, r_w) + posture - _mv(P, _mv(J2N, posture)))
     else:
