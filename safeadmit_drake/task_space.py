@@ -203,7 +203,6 @@ class TaskSpaceModel:
     def _evaluate_redundant(self, x, kV):
         """:meth:`evaluate` of a redundant arm: the plant's terms, then its laws in one compiled call."""
         plant, ctx, frame, world, origin = self.plant, self.context, self.frame, self.world, self._origin
-        X_WF = plant.CalcRelativeTransform(ctx, world, frame)
         J_spatial = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, origin, world, world)
         bias_spatial = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, origin, world, world).get_coeffs()
         M = plant.CalcMassMatrix(ctx)
@@ -213,8 +212,7 @@ class TaskSpaceModel:
             x[:n_q],
             x[n_q:],
             self.axes,
-            X_WF.rotation().matrix(),
-            X_WF.translation(),
+            plant.CalcRelativeTransform(ctx, world, frame).GetAsMatrix4(),
             J_spatial,
             bias_spatial,
             M,

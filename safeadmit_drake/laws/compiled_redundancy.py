@@ -198,8 +198,7 @@ def redundant_arm_terms(
     q,
     v,
     axes,
-    rotation,
-    translation,
+    pose,
     spatial_jacobian,
     spatial_bias,
     mass_matrix,
@@ -221,8 +220,8 @@ def redundant_arm_terms(
     q, v : (n,) ndarray
     axes : (m,) int ndarray
         The task's world axes.
-    rotation, translation : (3, 3) and (3,) ndarray
-        ``X_WF`` of the end-effector frame.
+    pose : (4, 4) ndarray
+        ``X_WF`` of the end-effector frame, ``[[R, p], [0, 1]]``.
     spatial_jacobian : (6, n) ndarray
         ``[J_ω; J_v]`` of the frame's origin in world.
     spatial_bias : (6,) ndarray
@@ -264,14 +263,14 @@ def redundant_arm_terms(
         axis = axes[a]
         J[a] = spatial_jacobian[3 + axis]
         Jdot_v[a] = spatial_bias[3 + axis]
-        position[a] = translation[axis]
+        position[a] = pose[axis, 3]
     velocity = _mv(J, v)
     bias = bias_term - gravity
     posture = -posture_stiffness * (q - nominal_posture) - posture_damping * v
     J_w = np.ascontiguousarray(spatial_jacobian[:3])
     r_w = np.zeros(3)
     if hold_orientation:
-        error = _rotation_error(rotation, reference_rotation)
+        error = _rotation_error(pose[:3, :3], reference_rotation)
         r_w = -orientation_stiffness * error - orientation_damping * _mv(J_w, v) - spatial_bias[:3]
     J_bar = np.zeros((n, m))
     T_u = np.zeros((n, m))
