@@ -280,7 +280,9 @@ class TaskSpaceModel:
         ``N = I - J̄ J`` and ``v̇₀ = state.posture_acceleration``
         (:func:`~safeadmit_drake.laws.redundancy.redundant_joint_acceleration`).
         Either way ``ξ̈ = u``. With more task axes than joints ``v̇ = J⁺ (u - J̇ q̇)``
-        only in the least-squares sense.
+        only in the least-squares sense. A redundant arm's state evaluated at the
+        default tolerance has the compiled ``torque_map`` of these equations,
+        ``τ = T_u u + τ₀ - Jᵀ f_ext``; every other state takes the laws.
 
         Raises
         ------
