@@ -56,6 +56,45 @@ def _invariance_function(h, h_dot, gamma):
 
 
 @njit(cache=True, nogil=True)
+def _axis_mode(t, e_r, e_r_dot, force, axis, envelope, law, hysteresis, mode):
+    """``(p, Φ_max, g)`` of one axis: ``k_c(t)`` and its rates, the upper and lower constraint
+    terms (:func:`~safeadmit_drake.laws.invariance.box_axis_terms`), ``Φ_max`` and the
+    switching law's guard and next mode."""
+    xi_d, mass, offset, amplitude, frequency, phase, k2 = (
+        axis[0],
+        axis[1],
+        axis[4],
+        axis[5],
+        axis[6],
+        axis[7],
+        axis[8],
+    )
+    angle = frequency * t + phase
+    s, c = math.sin(angle), math.cos(angle)
+    eta = offset + amplitude * s - envelope
+    eta_dot = amplitude * frequency * c
+    eta_ddot = -amplitude * frequency * frequency * s
+    force_accel = force / mass
+    xi_r = xi_d + e_r
+    upper = (xi_r - eta, e_r_dot - eta_dot, force_accel - k2 * (eta - xi_d) - eta_ddot)
+    lower = (-xi_r - eta, -e_r_dot - eta_dot, -(force_accel - k2 * (-eta - xi_d)) - eta_ddot)
+    phi = max(
+        _invariance_function(upper[0], upper[1], upper[2]),
+        _invariance_function(lower[0], lower[1], lower[2]),
+    )
+    if law == 1:  # literal: max(Φ, ḣ) of the nearer constraint
+        near = upper if upper[0] >= lower[0] else lower
+        guard = max(_invariance_function(near[0], near[1], near[2]), near[1])
+        return (1 if guard <= 0.0 else 2), phi, guard
+    guard = phi if mode == 1 else phi + hysteresis
+    if law == 2:
+        return 1, phi, guard
+    if mode == 2:
+        return (1 if guard <= 0.0 else 2), phi, guard
+    return (2 if guard >= 0.0 else 1), phi, guard
+
+
+@njit(cache=True, nogil=True)
 def proposed_sample(
     t,
     position,
@@ -134,42 +173,11 @@ def proposed_sample(
         E[m + i] = velocity[i]
     index = 0
     for i in range(m):
-        xi_d, mass, offset, amplitude, frequency, phase, k2 = (
-            axes[i, 0],
-            axes[i, 1],
-            axes[i, 4],
-            axes[i, 5],
-            axes[i, 6],
-            axes[i, 7],
-            axes[i, 8],
-        )
-        # 1. k_c and its rates, the upper and lower constraint terms, Φ_max and the switching law.
-        angle = frequency * t + phase
-        s, c = math.sin(angle), math.cos(angle)
-        eta = offset + amplitude * s - envelope
-        eta_dot = amplitude * frequency * c
-        eta_ddot = -amplitude * frequency * frequency * s
-        force_accel = force[i] / mass
-        xi_r = xi_d + reference[i]
-        upper = (xi_r - eta, reference[m + i] - eta_dot, force_accel - k2 * (eta - xi_d) - eta_ddot)
-        lower = (-xi_r - eta, -reference[m + i] - eta_dot, -(force_accel - k2 * (-eta - xi_d)) - eta_ddot)
-        phi = max(
-            _invariance_function(upper[0], upper[1], upper[2]),
-            _invariance_function(lower[0], lower[1], lower[2]),
-        )
+        # 1. Φ_max of the axis and its switching law.
         mode = int(modes[i])
-        if law == 1:  # literal: max(Φ, ḣ) of the nearer constraint
-            near = upper if upper[0] >= lower[0] else lower
-            guard = max(_invariance_function(near[0], near[1], near[2]), near[1])
-            p = 1 if guard <= 0.0 else 2
-        else:
-            guard = phi if mode == 1 else phi + hysteresis
-            if law == 2:
-                p = 1
-            elif mode == 2:
-                p = 1 if guard <= 0.0 else 2
-            else:
-                p = 2 if guard >= 0.0 else 1
+        p, phi, guard = _axis_mode(
+            t, reference[i], reference[m + i], force[i], axes[i], envelope, law, hysteresis, mode
+        )
         switches += p != mode
         new_modes[i] = p
         phis[i] = phi
