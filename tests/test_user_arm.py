@@ -4,9 +4,9 @@ import json
 import shutil
 
 import pytest
-from safeadmit_drake.models import MODELS_FOLDER
 
 from safeadmit_drake.cli import main
+from safeadmit_drake.models import MODELS_FOLDER
 
 
 def _scenario(urdf, **arm):

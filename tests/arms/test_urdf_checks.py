@@ -2,10 +2,10 @@
 
 import numpy as np
 import pytest
-from safeadmit_drake.models import MODELS_FOLDER
 
 from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.models import MODELS_FOLDER
 
 TWO_LINK = (MODELS_FOLDER / "two_link_arm.urdf").read_text()
 LINK2_MASS = '<mass value="1.0"/>'
