@@ -113,6 +113,18 @@ def _solve_upper(U, B):
 
 
 @_jit
+def _reflect(V, beta, j, X, c):
+    """Column ``c`` of ``X`` through ``I - β v vᵀ``, ``v`` the column ``j`` of ``V`` from row ``j``."""
+    n = X.shape[0]
+    s = 0.0
+    for i in range(j, n):
+        s += V[i, j] * X[i, c]
+    s *= beta
+    for i in range(j, n):
+        X[i, c] -= s * V[i, j]
+
+
+@_jit
 def _thin_qr(X):
     """``(Q, R)`` of a tall ``X`` (n × k) by Householder reflections, as LAPACK ``geqrf``/``orgqr``."""
     n, k = X.shape
@@ -133,12 +145,7 @@ def _thin_qr(X):
             vv += V[i, j] * V[i, j]
         beta[j] = 0.0 if vv == 0.0 else 2.0 / vv
         for c in range(j, k):
-            s = 0.0
-            for i in range(j, n):
-                s += V[i, j] * A[i, c]
-            s *= beta[j]
-            for i in range(j, n):
-                A[i, c] -= s * V[i, j]
+            _reflect(V, beta[j], j, A, c)
     R = np.zeros((k, k))
     for i in range(k):
         for c in range(i, k):
@@ -148,12 +155,7 @@ def _thin_qr(X):
         Q[i, i] = 1.0
     for j in range(k - 1, -1, -1):
         for c in range(k):
-            s = 0.0
-            for i in range(j, n):
-                s += V[i, j] * Q[i, c]
-            s *= beta[j]
-            for i in range(j, n):
-                Q[i, c] -= s * V[i, j]
+            _reflect(V, beta[j], j, Q, c)
     return Q, R
 
 
