@@ -159,13 +159,14 @@ def proposed_sample(
     m = position.size
     n = torque_offset.size
     w = 2 * m
-    out = np.empty(6 * m + 2 * m * w + n + 1)
-    u, E_r_next = out[:m], out[m : m + w]
-    new_modes = out[m + w : 2 * m + w]
-    new_estimates = out[2 * m + w : 2 * m + w + 2 * m * w]
-    phis = out[2 * m + w + 2 * m * w : 3 * m + w + 2 * m * w]
-    guards = out[3 * m + w + 2 * m * w : 4 * m + w + 2 * m * w]
-    torque = out[4 * m + w + 2 * m * w : -1]
+    command, reference_next, modes_next, estimates_next, phi, guard, torque_start = _compiled_starts(m)
+    out = np.empty(torque_start + n + 1)
+    u, E_r_next = out[command:reference_next], out[reference_next:modes_next]
+    new_modes = out[modes_next:estimates_next]
+    new_estimates = out[estimates_next:phi]
+    phis = out[phi:guard]
+    guards = out[guard:torque_start]
+    torque = out[torque_start:-1]
     switches = 0
     E = np.empty(w)
     for i in range(m):
@@ -219,20 +220,27 @@ def proposed_sample(
     return out
 
 
+def _field_starts(m):
+    """Where each field of :func:`proposed_sample`'s result starts, for ``m`` task axes.
+
+    ``u``, ``E_r,k+1``, the modes, the estimates, ``Φ_max``, the guards and ``τ``; the
+    switch count is the last entry.
+    """
+    sizes = (m, 2 * m, m, 4 * m * m, m, m)
+    starts = [0]
+    for size in sizes:
+        starts.append(starts[-1] + size)
+    return starts[0], starts[1], starts[2], starts[3], starts[4], starts[5], starts[6]
+
+
+_compiled_starts = njit(cache=True, nogil=True)(_field_starts)
+
+
 def sample_layout(m):
     """The slices of :func:`proposed_sample`'s result for ``m`` task axes, by name."""
-    sizes = (
-        ("command", m),
-        ("reference", 2 * m),
-        ("modes", m),
-        ("estimates", 4 * m * m),
-        ("phis", m),
-        ("guards", m),
-        ("torque", None),
-    )
-    layout, start = {}, 0
-    for name, size in sizes:
-        layout[name] = slice(start, -1 if size is None else start + size)
-        start += size or 0
+    starts = _field_starts(m)
+    names = ("command", "reference", "modes", "estimates", "phis", "guards")
+    layout = {name: slice(start, end) for name, start, end in zip(names, starts, starts[1:], strict=False)}
+    layout["torque"] = slice(starts[-1], -1)
     layout["switches"] = -1
     return layout
