@@ -34,11 +34,12 @@ def test_fed_a_drake_runs_joints_at_its_samples_the_loop_commands_the_runs_torqu
     n = 7
     for index in samples:
         x = run.step_signals["plant_state"][index]
-        _, record = loop.step(t[index], x[:n], x[n:])
-        # The same systems on the same q_k, v_k: equal up to the order of floating-point sums.
-        for name in ("actuation", "commanded_torque", "force_estimate", "reference_state", "task_state"):
-            np.testing.assert_allclose(record[name], run.step_signals[name][index], rtol=0, atol=1e-9,
-                                       err_msg=f"{name} at t = {t[index]:.4f} s")
+        loop.step(t[index], x[:n], x[n:])
+    # The same systems on the same q_k, v_k: equal up to the order of floating-point sums.
+    logged = loop.signals()
+    for name in ("actuation", "commanded_torque", "force_estimate", "reference_state", "task_state"):
+        np.testing.assert_allclose(logged[name], run.step_signals[name][samples], rtol=0, atol=1e-9,
+                                   err_msg=name)
     assert [event.time for event in loop.switch_events()] == [event.time for event in run.switch_events]
 
 
@@ -52,7 +53,7 @@ def test_the_diagram_exports_q_and_v_in_and_the_limited_torque_out():
     assert "plant" not in [system.get_name() for system in diagram.GetSystems()]
     loop = ControllerLoop(built)
     q0 = built.initial_positions
-    torque, _ = loop.step(0.0, q0, np.zeros(7))
+    torque = loop.step(0.0, q0, np.zeros(7))
     # At rest with no force the first command holds the arm: the model's gravity torque at q0.
     plant = built.task_model.plant
     context = plant.CreateDefaultContext()

@@ -98,26 +98,24 @@ def test_the_stand_in_runs_the_controller_once_per_packet_and_keeps_the_pushed_h
 
 
 def _nan_torque_from(monkeypatch, after):
-    update = SampledProposedController._update
+    sample = SampledProposedController.sample
 
-    def faulty(self, context, state):
-        status = update(self, context, state)
-        if context.get_time() >= after - 1e-9:
-            state.get_mutable_discrete_state().set_value(self._torque, np.full(7, np.nan))
-        return status
+    def faulty(self, t, *arguments):
+        result = sample(self, t, *arguments)
+        return result._replace(torque=np.full(7, np.nan)) if t >= after - 1e-9 else result
 
-    monkeypatch.setattr(SampledProposedController, "_update", faulty)
+    monkeypatch.setattr(SampledProposedController, "sample", faulty)
 
 
 def _kill_at(stand, driver):
-    if len(driver.cycle_times) == round(FAULT_AT / PERIOD):  # at the cycle of t = FAULT_AT
+    if driver.cycles == round(FAULT_AT / PERIOD):  # at the cycle of t = FAULT_AT
         os.kill(stand.pid, signal.SIGKILL)
         stand.process.wait()  # dead before this cycle's command is sent
     return np.zeros(3)
 
 
 def _stall_at(stand, driver):
-    if len(driver.cycle_times) == round(FAULT_AT / PERIOD):
+    if driver.cycles == round(FAULT_AT / PERIOD):
         time.sleep(0.08)
     return np.zeros(3)
 

@@ -16,6 +16,12 @@ def test_lag_of_a_delayed_copy(delay):
     assert force_estimate_lag(t, _push(t), _push(t - delay)) == pytest.approx(delay, abs=T / 2)
 
 
+def test_lag_of_a_record_shorter_than_the_longest_lag_looks_only_at_lags_it_holds():
+    t = np.arange(0.0, 0.05, T)  # 50 samples, the longest lag looked for 0.2 s
+    force = np.clip(t - 0.01, 0.0, None)
+    assert force_estimate_lag(t, force, np.clip(t - 0.015, 0.0, None)) == pytest.approx(0.005, abs=T / 2)
+
+
 def test_lag_is_undefined_for_a_constant_force():
     t = np.arange(0.0, 1.0, T)
     assert force_estimate_lag(t, np.zeros_like(t), np.sin(t)) is None

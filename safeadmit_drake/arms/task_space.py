@@ -42,6 +42,7 @@ class TaskSpaceState:
     joints to spare also holds its end-effector orientation in the null space
     of the task: ``orientation_jacobian`` ``J_ω`` and ``orientation_rhs``
     (:func:`~safeadmit_drake.laws.redundancy.orientation_target`).
+    ``gravity_force`` is ``τ_g(q)``, the generalized force of gravity (zero without gravity).
     ``torque_map`` is ``(T_u, τ₀)`` of the computed torque
     ``τ = T_u u + τ₀ - Jᵀ f_ext`` of a redundant arm
     (:func:`~safeadmit_drake.laws.compiled_redundancy.redundant_arm_terms`),
@@ -59,6 +60,7 @@ class TaskSpaceState:
     orientation_jacobian: np.ndarray | None = None
     orientation_rhs: np.ndarray | None = None
     torque_map: tuple | None = None
+    gravity_force: np.ndarray | None = None
     _inverses: dict = dataclasses.field(default_factory=dict, repr=False)
 
     def inverse(self, singular_tolerance=SINGULAR_TOLERANCE):
@@ -199,10 +201,10 @@ class TaskSpaceModel:
             p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
             J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[axes]
             Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[axes, 0]
-            bias = self._bias_term(v)
-            if self._has_gravity:
-                bias = bias - plant.CalcGravityGeneralizedForces(ctx)
-            state = TaskSpaceState(p, J @ v, J, Jdot_v, plant.CalcMassMatrix(ctx), bias, v)
+            gravity = plant.CalcGravityGeneralizedForces(ctx) if self._has_gravity else self._no_gravity
+            bias = self._bias_term(v) - gravity
+            M = plant.CalcMassMatrix(ctx)
+            state = TaskSpaceState(p, J @ v, J, Jdot_v, M, bias, v, gravity_force=gravity)
         self._last = (key, state)
         return state
 
@@ -226,7 +228,7 @@ class TaskSpaceModel:
             gravity,
             *self._compiled_arguments,
         )
-        state = TaskSpaceState(p, xi_dot, J, Jdot_v, M, bias, x[n_q:], posture)
+        state = TaskSpaceState(p, xi_dot, J, Jdot_v, M, bias, x[n_q:], posture, gravity_force=gravity)
         if self._reference_rotation is not None:
             state.orientation_jacobian, state.orientation_rhs = J_w, r_w
         if status == OK:

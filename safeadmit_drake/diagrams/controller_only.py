@@ -30,7 +30,8 @@ class ControllerDiagram:
     ``commanded_torque``, ``reference_state``, ``force_estimate``, …) to the diagram's output
     ports; ``parts`` is the controller's :class:`~safeadmit_drake.controllers.ports.ControllerParts`;
     ``task_model`` the controller's model of the arm (its gravity torque is what a Franka
-    arm adds to a command itself).
+    arm adds to a command itself); ``desired_position`` ``ξ_d`` and ``period`` ``T`` the
+    scenario's.
     """
 
     diagram: object
@@ -39,6 +40,8 @@ class ControllerDiagram:
     task_model: object
     initial_positions: np.ndarray
     logged: dict
+    desired_position: np.ndarray
+    period: float
 
 
 def build_controller_diagram(scenario, controller="proposed"):
@@ -79,7 +82,10 @@ def build_controller_diagram(scenario, controller="proposed"):
     diagram = builder.Build()
     diagram.set_name(f"{scenario.name}:{controller}:driver")
     ports = {name: diagram.GetOutputPort(f"log_{name}") for name in logged}
-    return ControllerDiagram(diagram, parts, arm, env.task_model, q0, ports)
+    return ControllerDiagram(
+        diagram, parts, arm, env.task_model, q0, ports, np.asarray(scenario.desired_position, dtype=float),
+        float(scenario.control.period),
+    )
 
 
 class ControllerLoop:
@@ -90,7 +96,8 @@ class ControllerLoop:
     ``q_k``, as in Drake, and raises ``RuntimeError`` on a fault), records every logged signal,
     then executes the updates due at ``t_k`` (observer, controller, limiter) and returns the
     torque ``τ̄_k`` to apply until the next packet. The first call initializes the context at
-    ``t_0``.
+    ``t_0``. The definition of a cycle, which
+    :class:`~safeadmit_drake.diagrams.controller_cycle.ControllerCycle` computes faster.
     """
 
     def __init__(self, built):
@@ -102,10 +109,19 @@ class ControllerLoop:
         self._v = diagram.GetInputPort("measured_velocities")
         self._actuation = diagram.GetOutputPort("actuation")
         self._logged = list(built.logged.items())
+        self._records = []
         self._started = False
+        plant = built.task_model.plant
+        self._plant, self._plant_context = plant, plant.CreateDefaultContext()
+        self.gravity_torque = None
+
+    @property
+    def count(self):
+        """The cycles stepped so far."""
+        return len(self._records)
 
     def step(self, t, q, v):
-        """``(τ̄_k, {signal: value at t_k before the updates})`` for the packet at robot time ``t``."""
+        """``τ̄_k`` for the packet at robot time ``t``; sets :attr:`gravity_torque` ``g(q_k)``."""
         context = self._context
         self._q.FixValue(context, q)
         self._v.FixValue(context, v)
@@ -115,9 +131,15 @@ class ControllerLoop:
             self._started = True
         else:
             self._simulator.AdvanceTo(t)
-        record = {name: port.Eval(context).copy() for name, port in self._logged}
+        self._records.append({name: port.Eval(context).copy() for name, port in self._logged})
         self._simulator.AdvancePendingEvents()
-        return self._actuation.Eval(context).copy(), record
+        self._plant.SetPositions(self._plant_context, q)
+        self.gravity_torque = -self._plant.CalcGravityGeneralizedForces(self._plant_context)
+        return self._actuation.Eval(context).copy()
+
+    def signals(self):
+        """The signals of each cycle at ``t_k`` before its updates, ``{name: (cycles, size) array}``."""
+        return {name: np.array([record[name] for record in self._records]) for name, _ in self._logged}
 
     def switch_events(self):
         """The controller's mode switches so far."""

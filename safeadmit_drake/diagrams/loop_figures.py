@@ -27,7 +27,7 @@ def force_estimate_lag(t, force, estimate, max_lag=0.2):
     if np.ptp(force) == 0.0:
         return None
     dt = float(np.median(np.diff(t)))
-    shifts = np.arange(0, int(round(max_lag / dt)) + 1)
+    shifts = np.arange(0, min(int(round(max_lag / dt)), len(t) - 1) + 1)  # each overlap one sample at least
     errors = [np.mean((estimate[s:] - force[: len(force) - s]) ** 2) for s in shifts]
     return float(shifts[int(np.argmin(errors))] * dt)
 

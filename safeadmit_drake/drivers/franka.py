@@ -34,14 +34,17 @@ fault of the safety monitor there is the scenario's settings', refused as a
 """
 
 import contextlib
+import gc
 import math
 import os
 import re
+import resource
 import signal
 import time
 
 import numpy as np
 
+from safeadmit_drake.diagrams.controller_cycle import ControllerCycle, supports
 from safeadmit_drake.diagrams.controller_only import ControllerLoop, build_controller_diagram
 from safeadmit_drake.diagrams.loop_figures import force_estimate_summary
 from safeadmit_drake.diagrams.sources import ForceSchedule
@@ -114,17 +117,10 @@ class FrankaDriver:
         self.stand_in = stand_in
         self.push = push
         self.view = view
-        model = self.built.task_model
-        self._plant = model.plant
-        self._gravity_context = self._plant.CreateDefaultContext()
         self._axes = [("x", "y", "z").index(axis) for axis in scenario.arm.task_axes]
-        self.cycle_times = []
+        self.cycle_times = np.empty(0)
+        self.cycles = 0
         self._warm_up(np.asarray(self.built.initial_positions, dtype=float))
-
-    def gravity(self, q):
-        """``g(q)``, the gravity torque of the controller's model, which the robot adds to a command."""
-        self._plant.SetPositions(self._gravity_context, q)
-        return -self._plant.CalcGravityGeneralizedForces(self._gravity_context)
 
     def run(self, noted=None):
         """Drive one motion of ``scenario.duration`` s of robot time; the :class:`SimulationResult`.
@@ -188,67 +184,82 @@ class FrankaDriver:
             raise ScenarioError(
                 "--robot", f"cannot start torque control on {driver.hostname}: {error}"
             ) from None
-        loop = ControllerLoop(self.built)
-        forces = ForceSchedule(scenario)
-        records, times = [], []
+        capacity = int(round(scenario.duration / period)) + 2
+        loop = self._loop(capacity)
+        times = np.empty(capacity)
+        plant_states = np.empty((capacity, 2 * q0.size))
+        forces = np.zeros((capacity, len(self._axes)))  # the push, or the robot's estimate
+        self.cycle_times = np.empty(capacity)
         start_stamp = state.time.to_sec()
         last = None
         failure = None
+        k = self.cycles = 0
         start = time.perf_counter()
-        while True:
-            arrived = time.perf_counter()
-            t = round((state.time.to_sec() - start_stamp) / period) * period
-            try:
-                if noted:
-                    raise _Fault(t, interruption(noted[0]))
-                allowed = 1 + driver.max_missed_packets
-                if last is not None and t - last > (allowed + 0.5) * period:
-                    raise _Fault(t, f"watchdog: {ROBOT_TIME_GAP}: a packet {1e3 * (t - last):.3g} ms of "
-                                    f"robot time after the last, beyond {allowed} period(s)")
-                q, dq = np.asarray(state.q), np.asarray(state.dq)
+        with _collector_held():
+            while True:
+                arrived = time.perf_counter()
+                usage = resource.getrusage(resource.RUSAGE_THREAD)
+                t = round((state.time.to_sec() - start_stamp) / period) * period
                 try:
-                    tau, record = loop.step(t, q, dq)
-                except RuntimeError as error:
-                    raise _Fault(t, _monitor_message(error)) from None
-                record.update(self._forces(t, state, forces))
-                record["plant_state"] = np.concatenate([q, dq])
-                records.append(record)
-                times.append(t)
-                finished = t >= scenario.duration - 0.5 * period
-                command = tau - self.gravity(q)
-                if self.view is not None:
-                    self.view(t, q)
-                spent = time.perf_counter() - arrived
-                self.cycle_times.append(spent)
-                if spent > driver.max_cycle_time:
-                    raise _Fault(t, f"watchdog: {STALLED}: a cycle took {1e3 * spent:.4g} ms of wall time, "
-                                    f"beyond max_cycle_time = {1e3 * driver.max_cycle_time:g} ms")
-            except _Fault as fault:
-                failure = RunFailure(fault.time, fault.reason)
-            except Exception as error:  # noqa: BLE001 - whatever fails in a cycle ends the motion
-                failure = RunFailure(t, f"the cycle failed: {type(error).__name__}: {error}")
-            if failure is not None:
-                self._finish(control, pylibfranka)
-                break
-            torques = pylibfranka.Torques(command.tolist())
-            torques.motion_finished = finished
-            try:
-                control.writeOnce(torques)
-                if finished:
+                    if noted:
+                        raise _Fault(t, interruption(noted[0]))
+                    allowed = 1 + driver.max_missed_packets
+                    if last is not None and t - last > (allowed + 0.5) * period:
+                        raise _Fault(t, f"watchdog: {ROBOT_TIME_GAP}: a packet {1e3 * (t - last):.3g} ms of "
+                                        f"robot time after the last, beyond {allowed} period(s)")
+                    q, dq = np.asarray(state.q), np.asarray(state.dq)
+                    try:
+                        tau = loop.step(t, q, dq)
+                    except RuntimeError as error:
+                        raise _Fault(t, _monitor_message(error)) from None
+                    times[k] = t
+                    plant_states[k, : q.size], plant_states[k, q.size :] = q, dq
+                    forces[k] = self._force(state)
+                    finished = t >= scenario.duration - 0.5 * period
+                    command = tau - loop.gravity_torque
+                    if self.view is not None:
+                        self.view(t, q)
+                    spent = time.perf_counter() - arrived
+                    self.cycle_times[k] = spent
+                    k = self.cycles = k + 1
+                    if spent > driver.max_cycle_time:
+                        raise _Fault(t, _stalled(spent, driver.max_cycle_time, usage))
+                except _Fault as fault:
+                    failure = RunFailure(fault.time, fault.reason)
+                except Exception as error:  # noqa: BLE001 - whatever fails in a cycle ends the motion
+                    failure = RunFailure(t, f"the cycle failed: {type(error).__name__}: {error}")
+                if failure is not None:
+                    self._finish(control, pylibfranka)
                     break
-                state, _ = control.readOnce()
-            except (pylibfranka.FrankaException, RuntimeError) as error:
-                failure = RunFailure(t, f"watchdog: {LOST_CONNECTION} ({type(error).__name__}: "
-                                        f"{str(error).strip()})")
-                break
-            last = t
+                torques = pylibfranka.Torques(command.tolist())
+                torques.motion_finished = finished
+                try:
+                    control.writeOnce(torques)
+                    if finished:
+                        break
+                    state, _ = control.readOnce()
+                except (pylibfranka.FrankaException, RuntimeError) as error:
+                    failure = RunFailure(t, f"watchdog: {LOST_CONNECTION} ({type(error).__name__}: "
+                                            f"{str(error).strip()})")
+                    break
+                last = t
         wall = time.perf_counter() - start
         del control, robot
-        if not records:
+        if not k:
             if noted:
                 raise Interrupted(noted[0])
             raise ScenarioError("--robot", f"the motion ended at its first packet: {failure}")
-        return self._result(loop, times, records, wall, failure)
+        step_signals = {name: values[:k] for name, values in loop.signals().items()}  # the cycles ended
+        step_signals.update(self._logged_forces(times[:k], forces[:k]))
+        step_signals["plant_state"] = plant_states[:k]
+        return self._result(loop, times[:k], step_signals, wall, failure)
+
+    def _loop(self, capacity):
+        """The controller's cycle: :class:`ControllerCycle` where it computes the controller's, else
+        the diagram's :class:`ControllerLoop`."""
+        if supports(self.built):
+            return ControllerCycle(self.built, capacity)
+        return ControllerLoop(self.built)
 
     def _warm_up(self, q):
         """Two cycles on a spare context, the arm at rest at ``q``, so that the first real cycle is not slow.
@@ -259,11 +270,11 @@ class FrankaDriver:
             Naming the field whose bound the safety monitor finds broken there (a joint margin
             wider than the pose's room, a torque limit below the torque that holds the arm).
         """
-        loop = ControllerLoop(self.built)
         period = self.scenario.control.period
         try:
-            for k in range(2):
-                loop.step(k * period, q, np.zeros_like(q))
+            for loop in (ControllerLoop(self.built), self._loop(2)):
+                for k in range(2):
+                    loop.step(k * period, q, np.zeros_like(q))
         except RuntimeError as error:
             fault = _monitor_message(error).partition(": ")[2]  # after "safety_monitor: "
             field = fault_field(fault)
@@ -272,7 +283,6 @@ class FrankaDriver:
             raise ScenarioError(
                 field, f"the safety monitor faults with the arm at rest at its initial pose: {fault}"
             ) from None
-        self.gravity(q)
 
     @staticmethod
     def _finish(control, pylibfranka):
@@ -284,26 +294,32 @@ class FrankaDriver:
         except (pylibfranka.FrankaException, RuntimeError):
             pass  # the connection is gone: the robot ends the motion itself
 
-    def _forces(self, t, state, forces):
-        """The force on the hand at ``t``: the stand-in's (scenario's and push), or the robot's estimate."""
-        pushed = None if self.push is None else np.asarray(self.push(), dtype=float)
+    def _force(self, state):
+        """The force on the hand of this cycle: the push sent to the stand-in, or the robot's estimate."""
         if self.stand_in is None:
-            estimate = np.asarray(state.O_F_ext_hat_K)[self._axes]
-            return {"interaction_force": estimate, "disturbance": np.zeros(len(self._axes))}
-        interaction, disturbance = forces.at(t)
-        if pushed is not None:
-            self.stand_in.push(pushed)
-            interaction = interaction + pushed
-        return {"interaction_force": interaction, "disturbance": disturbance}
+            return np.asarray(state.O_F_ext_hat_K)[self._axes]
+        if self.push is None:
+            return 0.0
+        pushed = np.asarray(self.push(), dtype=float)
+        self.stand_in.push(pushed)
+        return pushed
 
-    def _result(self, loop, times, records, wall, failure):
+    def _logged_forces(self, times, forces):
+        """``interaction_force`` and ``disturbance`` of each cycle: on a real robot its estimate
+        (and no disturbance known), on the stand-in the scenario's (the same systems as in Drake,
+        evaluated at the cycles' times after the motion) plus the push."""
+        if self.stand_in is None:
+            return {"interaction_force": forces, "disturbance": np.zeros_like(forces)}
+        schedule = ForceSchedule(self.scenario)
+        interaction, disturbance = (np.array(values) for values in zip(*map(schedule.at, times), strict=True))
+        return {"interaction_force": interaction + forces, "disturbance": disturbance}
+
+    def _result(self, loop, step_time, step_signals, wall, failure):
         scenario = self.scenario
-        step_time = np.asarray(times, dtype=float)
-        step_signals = {name: np.array([record[name] for record in records]) for name in records[0]}
         reached = failure.time if failure is not None else float(step_time[-1])
         log_time, signals = resample(step_time, step_signals, scenario.log_period, reached)
         figures = {}
-        cycles = np.asarray(self.cycle_times)
+        cycles = self.cycle_times[: self.cycles]
         if failure is None:
             force, estimate = signals["interaction_force"], signals["force_estimate"]
             estimate = force_estimate_summary(log_time, force, estimate)
@@ -343,6 +359,45 @@ class FrankaDriver:
         else:
             result.verdict = failed_run()
         return result
+
+
+def _stalled(spent, max_cycle_time, before):
+    """The watchdog's reason for a cycle of ``spent`` s, the thread's usage ``before`` it given."""
+    cause = stall_cause(spent, before, resource.getrusage(resource.RUSAGE_THREAD))
+    return (f"watchdog: {STALLED}: a cycle took {1e3 * spent:.4g} ms of wall time, beyond "
+            f"max_cycle_time = {1e3 * max_cycle_time:g} ms; {cause}")
+
+
+def stall_cause(spent, before, after):
+    """What a stalled cycle of ``spent`` s of wall time says of its cause, from the thread's
+    ``resource.getrusage`` ``before`` and ``after`` it.
+
+    A cycle whose thread ran for most of it was the controller's work; one whose thread did
+    not run for most of it was the machine's: the process descheduled (involuntary context
+    switches) or waiting for its memory paged back in (major page faults).
+    """
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    switches = after.ru_nivcsw - before.ru_nivcsw
+    faults = after.ru_majflt - before.ru_majflt
+    seen = (f"{1e3 * cpu:.3g} ms of it on the CPU, {switches} involuntary context switch(es), "
+            f"{faults} major page fault(s)")
+    if cpu < 0.5 * spent:
+        return f"the machine's, not the controller's: {seen} (see docs/robot.md, 'Stalls')"
+    return f"the controller's work: {seen}"
+
+
+@contextlib.contextmanager
+def _collector_held():
+    """The cyclic garbage collector kept out of the motion: the objects so far frozen, collection off."""
+    enabled = gc.isenabled()
+    gc.freeze()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.unfreeze()
+        if enabled:
+            gc.enable()
 
 
 @contextlib.contextmanager

@@ -96,30 +96,34 @@ class MomentumObserver(LeafSystem):
         M, h = kin.mass_matrix, kin.bias_force
         packed_residual_update(memory, M, zeros, zeros, h, 0.0, self._K_O)
 
-    def _calc_estimate(self, context, value):
-        v = self._v.Eval(context)
-        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), v]))
+    def initial_memory(self, kin, t):
+        """The memory at the initial time ``t``: ``z = 0`` and the state ``kin`` measured then."""
+        return np.concatenate([np.zeros(self._n), kin.v, kin.mass_matrix.ravel(), kin.bias_force, [t]])
+
+    def estimate(self, memory, kin, torque, t):
+        """``(r, f̂, memory)`` at ``t``: the law from the last commit's ``memory`` to the state ``kin``
+        (the model's :class:`~safeadmit_drake.arms.task_space.TaskSpaceState`) under the held
+        ``torque``, and the memory of a commit at ``t``."""
         rest = packed_residual_update(
-            context.get_discrete_state().value(self._memory),
-            kin.mass_matrix,
-            v,
-            self._tau.Eval(context),
-            kin.bias_force,
-            context.get_time(),
-            self._K_O,
+            memory, kin.mass_matrix, kin.v, torque, kin.bias_force, t, self._K_O
         )
         n = self._n
         r = rest[:n]
         inverse = kin.inverse() if self._redundant else None  # J̄, shared with the controller
-        value.set_value((r, task_force_estimate(kin.jacobian, kin.mass_matrix, r, inverse), rest[n:]))
+        return r, task_force_estimate(kin.jacobian, kin.mass_matrix, r, inverse), rest[n:]
+
+    def _calc_estimate(self, context, value):
+        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), self._v.Eval(context)]))
+        value.set_value(
+            self.estimate(
+                context.get_discrete_state().value(self._memory), kin, self._tau.Eval(context),
+                context.get_time(),
+            )
+        )
 
     def _initialize(self, context, discrete_state):
-        v = self._v.Eval(context)
-        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), v]))
-        memory = np.concatenate(
-            [np.zeros(self._n), v, kin.mass_matrix.ravel(), kin.bias_force, [context.get_time()]]
-        )
-        discrete_state.set_value(self._memory, memory)
+        kin = self._model.evaluate(np.concatenate([self._q.Eval(context), self._v.Eval(context)]))
+        discrete_state.set_value(self._memory, self.initial_memory(kin, context.get_time()))
         return _SUCCEEDED
 
     def _commit(self, context, state):

@@ -3,6 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import EventStatus, LeafSystem
 
+from safeadmit_drake.laws.compiled_safety import NO_FAULT, fault_kind
 from safeadmit_drake.laws.safety_limits import box_fault, joint_limit_fault, torque_fault
 
 _SUCCEEDED = EventStatus.Succeeded()
@@ -63,12 +64,29 @@ class SafetyMonitor(LeafSystem):
 
     def fault(self, context):
         """The first fault at ``context`` (torque, joints, box), or None."""
-        m = self._xi_d.size
-        k, _, _ = self._bound.evaluate(context.get_time())
-        position = self._task_state.Eval(context)[:m] + self._xi_d
+        command, positions = self._command.Eval(context), self._q.Eval(context)
+        return self.fault_at(context.get_time(), command, positions, self._task_state.Eval(context))
+
+    def fault_at(self, t, command, positions, task_state):
+        """The first fault at ``t`` of the held ``command``, the joints' ``positions`` and the
+        ``task_state`` E (torque, joints, box), or None.
+
+        Tested by :func:`~safeadmit_drake.laws.compiled_safety.fault_kind` (compiled); the
+        message is composed only on a fault.
+        """
+        position = task_state[: self._xi_d.size] + self._xi_d
+        b = self._bound
+        kind = fault_kind(
+            command, self._torque_limit, self._fault_ratio, positions, self._lower, self._upper,
+            self._joint_margin, position, b.offset, b.amplitude, b.frequency, b.phase, float(t),
+            self._box_margin,
+        )
+        if kind == NO_FAULT:
+            return None
+        k, _, _ = b.evaluate(t)
         return (
-            torque_fault(self._command.Eval(context), self._torque_limit, self._fault_ratio)
-            or joint_limit_fault(self._q.Eval(context), self._lower, self._upper, self._joint_margin)
+            torque_fault(command, self._torque_limit, self._fault_ratio)
+            or joint_limit_fault(positions, self._lower, self._upper, self._joint_margin)
             or box_fault(position, k, self._box_margin)
         )
 

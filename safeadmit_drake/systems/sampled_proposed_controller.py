@@ -14,6 +14,7 @@ argument holds from sample to sample.
 """
 
 import itertools
+from typing import NamedTuple
 
 import numpy as np
 from pydrake.systems.framework import EventStatus
@@ -28,6 +29,18 @@ from safeadmit_drake.systems.sampled_controller import SampledSwitchingControlle
 from safeadmit_drake.systems.switched_reference_model import SwitchEvent
 
 _SUCCEEDED = EventStatus.Succeeded()
+
+
+class Sample(NamedTuple):
+    """What one sample computes: ``τ_k``, ``E_r,k+1``, ``p_k``, the gain estimates, ``Φ_max`` per
+    axis and the :class:`SwitchEvent` of each axis whose mode changed."""
+
+    torque: np.ndarray
+    reference: np.ndarray
+    modes: np.ndarray
+    estimates: np.ndarray
+    phis: np.ndarray
+    switches: tuple
 
 
 class SampledProposedController(SampledSwitchingController):
@@ -166,53 +179,79 @@ class SampledProposedController(SampledSwitchingController):
             *self._sample_arguments,
         )
 
-    def _update(self, context, state):
-        """The sample at ``t_k`` (steps 1-4 of the class docstring, in :func:`proposed_sample`).
+    def sample(self, t, kin, f, reference, modes, estimates):
+        """Steps 1-4 of the class docstring at ``t_k``, in :func:`proposed_sample`: a :class:`Sample`.
 
-        On entry ``state`` holds a copy of the context's state (Drake's
-        contract for an unrestricted update); ``E_r,k``, ``p`` and the gain
-        estimates are read from it and overwritten.
+        ``kin`` is the controller's model's
+        :class:`~safeadmit_drake.arms.task_space.TaskSpaceState` of ``[q_k; v_k]``, ``f``
+        the force ``f_k``; ``reference``, ``modes`` and ``estimates`` are ``E_r,k``, ``p``
+        and the gain estimates before the sample. What :meth:`_update` commits, and what a
+        driver's cycle (:class:`~safeadmit_drake.diagrams.controller_cycle.ControllerCycle`)
+        computes without the Simulator.
         """
-        t = context.get_time()
-        kin = self._model.evaluate(self._measured_state(context))
-        f = self._force.Eval(context)
-        discrete = state.get_mutable_discrete_state()
-        modes = discrete.value(self._mode)
         torque_map = kin.torque_map or self._no_torque_map
         out = proposed_sample(
             t,
             kin.position,
             kin.velocity,
             f,
-            discrete.value(self._reference),
+            reference,
             modes,
-            discrete.value(self._estimates),
+            estimates,
             *torque_map,
             kin.jacobian,
             *self._sample_arguments,
         )
         layout = self._layout
-        new_modes = out[layout["modes"]]
+        new_modes, phis = out[layout["modes"]], out[layout["phis"]]
+        switches = ()
         if out[-1]:
-            phis, guards = out[layout["phis"]].tolist(), out[layout["guards"]].tolist()
-            self._log_switches(t, state, modes.tolist(), new_modes.tolist(), phis, guards)
+            switches = self._switch_events(t, modes.tolist(), new_modes.tolist(), phis.tolist(),
+                                           out[layout["guards"]].tolist())
         if kin.torque_map is None:  # the laws' own path (not a redundant arm, or near a singularity)
-            discrete.set_value(self._torque, TaskSpaceModel.computed_torque(kin, out[layout["command"]], f))
+            torque = TaskSpaceModel.computed_torque(kin, out[layout["command"]], f)
         else:
-            discrete.set_value(self._torque, out[layout["torque"]])
-        discrete.set_value(self._reference, out[layout["reference"]])
-        discrete.set_value(self._mode, new_modes)
-        discrete.set_value(self._estimates, out[layout["estimates"]])
-        discrete.set_value(self._phi, out[layout["phis"]])
+            torque = out[layout["torque"]]
+        return Sample(torque, out[layout["reference"]], new_modes, out[layout["estimates"]], phis, switches)
+
+    def _update(self, context, state):
+        """The sample at ``t_k`` (:meth:`sample`), committed to ``state``.
+
+        On entry ``state`` holds a copy of the context's state (Drake's
+        contract for an unrestricted update); ``E_r,k``, ``p`` and the gain
+        estimates are read from it and overwritten.
+        """
+        discrete = state.get_mutable_discrete_state()
+        sample = self.sample(
+            context.get_time(),
+            self._model.evaluate(self._measured_state(context)),
+            self._force.Eval(context),
+            discrete.value(self._reference),
+            discrete.value(self._mode),
+            discrete.value(self._estimates),
+        )
+        for event in sample.switches:
+            self._record_switch(state, event)
+        discrete.set_value(self._torque, sample.torque)
+        discrete.set_value(self._reference, sample.reference)
+        discrete.set_value(self._mode, sample.modes)
+        discrete.set_value(self._estimates, sample.estimates)
+        discrete.set_value(self._phi, sample.phis)
         return _SUCCEEDED
 
-    def _log_switches(self, t, state, modes, new_modes, phis, guards):
+    @staticmethod
+    def _switch_events(t, modes, new_modes, phis, guards):
         """A :class:`SwitchEvent` at ``t`` for each axis whose mode changed."""
-        for i, (mode, p) in enumerate(zip(modes, new_modes, strict=True)):
-            if p != mode:
-                self._record_switch(state, SwitchEvent(t, i, int(mode), int(p), phis[i], guards[i]))
+        return tuple(
+            SwitchEvent(t, i, int(mode), int(p), phis[i], guards[i])
+            for i, (mode, p) in enumerate(zip(modes, new_modes, strict=True))
+            if p != mode
+        )
+
+    def gain(self, modes, estimates):
+        """The applied gain ``K_p`` (row-major) of the modes ``p``: their rows of the estimates."""
+        return estimates[active_entries(tuple(int(p) for p in modes))]
 
     def _calc_gain(self, context, output):
         discrete = context.get_discrete_state()
-        modes = tuple(int(p) for p in discrete.value(self._mode))
-        output.SetFromVector(discrete.value(self._estimates)[active_entries(modes)])
+        output.SetFromVector(self.gain(discrete.value(self._mode), discrete.value(self._estimates)))
