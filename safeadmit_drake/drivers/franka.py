@@ -38,7 +38,6 @@ import gc
 import math
 import os
 import re
-import resource
 import signal
 import time
 
@@ -48,6 +47,7 @@ from safeadmit_drake.diagrams.controller_cycle import ControllerCycle, supports
 from safeadmit_drake.diagrams.controller_only import ControllerLoop, build_controller_diagram
 from safeadmit_drake.diagrams.loop_figures import force_estimate_summary
 from safeadmit_drake.diagrams.sources import ForceSchedule
+from safeadmit_drake.drivers.stalls import UsageReader, stall_cause
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.safety_limits import fault_field
 from safeadmit_drake.scenario.check import checked_for
@@ -195,10 +195,10 @@ class FrankaDriver:
         failure = None
         k = self.cycles = 0
         start = time.perf_counter()
-        with _collector_held():
+        with contextlib.closing(UsageReader()) as usage, _collector_held():
             while True:
                 arrived = time.perf_counter()
-                usage = resource.getrusage(resource.RUSAGE_THREAD)
+                before = usage.read()
                 t = round((state.time.to_sec() - start_stamp) / period) * period
                 try:
                     if noted:
@@ -223,7 +223,7 @@ class FrankaDriver:
                     self.cycle_times[k] = spent
                     k = self.cycles = k + 1
                     if spent > driver.max_cycle_time:
-                        raise _Fault(t, _stalled(spent, driver.max_cycle_time, usage))
+                        raise _Fault(t, _stalled(spent, driver.max_cycle_time, before, usage.read()))
                 except _Fault as fault:
                     failure = RunFailure(fault.time, fault.reason)
                 except Exception as error:  # noqa: BLE001 - whatever fails in a cycle ends the motion
@@ -361,29 +361,10 @@ class FrankaDriver:
         return result
 
 
-def _stalled(spent, max_cycle_time, before):
-    """The watchdog's reason for a cycle of ``spent`` s, the thread's usage ``before`` it given."""
-    cause = stall_cause(spent, before, resource.getrusage(resource.RUSAGE_THREAD))
+def _stalled(spent, max_cycle_time, before, after):
+    """The watchdog's reason for a cycle of ``spent`` s (the thread's usage ``before``, ``after`` it)."""
     return (f"watchdog: {STALLED}: a cycle took {1e3 * spent:.4g} ms of wall time, beyond "
-            f"max_cycle_time = {1e3 * max_cycle_time:g} ms; {cause}")
-
-
-def stall_cause(spent, before, after):
-    """What a stalled cycle of ``spent`` s of wall time says of its cause, from the thread's
-    ``resource.getrusage`` ``before`` and ``after`` it.
-
-    A cycle whose thread ran for most of it was the controller's work; one whose thread did
-    not run for most of it was the machine's: the process descheduled (involuntary context
-    switches) or waiting for its memory paged back in (major page faults).
-    """
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    switches = after.ru_nivcsw - before.ru_nivcsw
-    faults = after.ru_majflt - before.ru_majflt
-    seen = (f"{1e3 * cpu:.3g} ms of it on the CPU, {switches} involuntary context switch(es), "
-            f"{faults} major page fault(s)")
-    if cpu < 0.5 * spent:
-        return f"the machine's, not the controller's: {seen} (see docs/robot.md, 'Stalls')"
-    return f"the controller's work: {seen}"
+            f"max_cycle_time = {1e3 * max_cycle_time:g} ms; {stall_cause(spent, before, after)}")
 
 
 @contextlib.contextmanager

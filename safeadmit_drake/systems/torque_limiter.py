@@ -15,8 +15,8 @@ class TorqueLimiter(LeafSystem):
     ``τ̄_k = limit_torque(τ_k, τ̄_k-1, τ_max, τ̇_max, T)``
     (:func:`~safeadmit_drake.laws.safety_limits.limit_torque`), held with it. Its state is
     ``τ̄_k-1``, the torque applied over the last period, committed at each ``t_k`` (k ≥ 1; the
-    controller's sample times) from the output before the sample's updates (an unrestricted update, computed with the
-    controller's from the same state); before the first sample it is
+    controller's sample times) from the output before the sample's updates (an unrestricted
+    update, computed with the controller's from the same state); before the first sample it is
     ``initial_torque``, the torque the arm is held with when the loop starts (for a
     robot, the gravity torque its brakes or its own gravity compensation hold).
 

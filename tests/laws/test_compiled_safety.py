@@ -28,9 +28,8 @@ def test_the_compiled_limiter_gives_the_python_laws_numbers_to_the_last_bit(seed
         command = previous + rng.normal(0, 3, 7) * rng.choice([0.1, 1.0, 100.0])
         command[rng.random(7) < 0.1] = rng.choice([np.nan, np.inf, -np.inf])
         period = rng.choice([1e-3, 2.5e-4])
-        np.testing.assert_array_equal(
-            limited_torque(command, previous, LIMIT, RATE, period), limit_torque(command, previous, LIMIT, RATE, period)
-        )
+        expected = limit_torque(command, previous, LIMIT, RATE, period)
+        np.testing.assert_array_equal(limited_torque(command, previous, LIMIT, RATE, period), expected)
 
 
 def _python_kind(command, q, position, t, fault_ratio, margin, box_margin):
