@@ -34,9 +34,7 @@ fault of the safety monitor there is the scenario's settings', refused as a
 """
 
 import contextlib
-import gc
 import math
-import os
 import re
 import signal
 import time
@@ -47,6 +45,7 @@ from safeadmit_drake.diagrams.controller_cycle import ControllerCycle, supports
 from safeadmit_drake.diagrams.controller_only import ControllerLoop, build_controller_diagram
 from safeadmit_drake.diagrams.loop_figures import force_estimate_summary
 from safeadmit_drake.diagrams.sources import ForceSchedule
+from safeadmit_drake.drivers.real_time import collector_held, memory_locked, scheduling_kept, thread_pinned
 from safeadmit_drake.drivers.stalls import UsageReader, stall_cause
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.laws.safety_limits import fault_field
@@ -148,7 +147,10 @@ class FrankaDriver:
             When a signal was noted before the motion's first controlled packet: nothing moved
             beyond the hold, nothing was logged.
         """
-        with _thread_scheduling_kept(), contextlib.ExitStack() as stack:
+        with scheduling_kept(), contextlib.ExitStack() as stack:
+            if self.real:  # a robot's clock: no cycle waits for paged-out memory or a CPU migration
+                stack.enter_context(memory_locked())
+                stack.enter_context(thread_pinned())
             if noted is None:
                 noted = stack.enter_context(note_signals())
             return self._run(noted)
@@ -195,7 +197,7 @@ class FrankaDriver:
         failure = None
         k = self.cycles = 0
         start = time.perf_counter()
-        with contextlib.closing(UsageReader()) as usage, _collector_held():
+        with contextlib.closing(UsageReader()) as usage, collector_held():
             while True:
                 arrived = time.perf_counter()
                 before = usage.read()
@@ -365,28 +367,3 @@ def _stalled(spent, max_cycle_time, before, after):
     """The watchdog's reason for a cycle of ``spent`` s (the thread's usage ``before``, ``after`` it)."""
     return (f"watchdog: {STALLED}: a cycle took {1e3 * spent:.4g} ms of wall time, beyond "
             f"max_cycle_time = {1e3 * max_cycle_time:g} ms; {stall_cause(spent, before, after)}")
-
-
-@contextlib.contextmanager
-def _collector_held():
-    """The cyclic garbage collector kept out of the motion: the objects so far frozen, collection off."""
-    enabled = gc.isenabled()
-    gc.freeze()
-    gc.disable()
-    try:
-        yield
-    finally:
-        gc.unfreeze()
-        if enabled:
-            gc.enable()
-
-
-@contextlib.contextmanager
-def _thread_scheduling_kept():
-    """Restore the calling thread's scheduling policy and priority on exit."""
-    policy, parameters = os.sched_getscheduler(0), os.sched_getparam(0)
-    try:
-        yield
-    finally:
-        if (os.sched_getscheduler(0), os.sched_getparam(0)) != (policy, parameters):
-            os.sched_setscheduler(0, policy, parameters)
