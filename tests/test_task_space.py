@@ -9,7 +9,11 @@ from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 
 from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.arms.task_space import TaskSpaceModel
-from safeadmit_drake.laws.redundancy import dynamically_consistent_inverse, null_space_projector
+from safeadmit_drake.laws.redundancy import (
+    RELATIVE_SINGULAR_TOLERANCE,
+    dynamically_consistent_inverse,
+    null_space_projector,
+)
 from safeadmit_drake.models import MODELS_FOLDER
 
 TWO_LINK = UrdfArmModel(UrdfArm(initial_guess=[0.0, 1.0]), 2)  # elbow up
@@ -165,11 +169,18 @@ def test_redundant_computed_torque_gives_the_commanded_task_acceleration(arm):
     ctx = plant.CreateDefaultContext()
     ee_body = plant.GetBodyByName("end_effector")
     derivatives = plant.AllocateTimeDerivatives()
+    refused = 0
     for _ in range(30):
         x = np.r_[q_nom + rng.uniform(-0.5, 0.5, n), rng.uniform(-1, 1, n)]
         u, f = rng.normal(size=(2, m)) * [[3.0], [5.0]]
         state = model.evaluate(x)
         assert state.jacobian.shape == (m, n)
+        values = np.linalg.svd(state.jacobian, compute_uv=False)
+        if values[-1] < RELATIVE_SINGULAR_TOLERANCE * values[0]:  # near a singularity: refused
+            with pytest.raises(np.linalg.LinAlgError, match="singular configuration"):
+                TaskSpaceModel.computed_torque(state, u, f)
+            refused += 1
+            continue
         tau = TaskSpaceModel.computed_torque(state, u, f)
 
         plant.SetPositionsAndVelocities(ctx, x)
@@ -190,6 +201,7 @@ def test_redundant_computed_torque_gives_the_commanded_task_acceleration(arm):
         N = null_space_projector(state.jacobian, J_bar)
         np.testing.assert_allclose(N @ vdot, N @ state.posture_acceleration, atol=1e-9)
         assert np.linalg.norm(N @ state.posture_acceleration) > 1e-2
+    assert refused < 5
 
 
 class _HoldController(LeafSystem):

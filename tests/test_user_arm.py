@@ -3,6 +3,7 @@
 import json
 import shutil
 
+import numpy as np
 import pytest
 
 from safeadmit_drake.cli import main
@@ -113,6 +114,37 @@ def test_a_singular_configuration_at_run_time_ends_the_run_with_its_time(tmp_pat
     assert "Traceback" not in err
     run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
     assert run["status"] == "failed" and 11 < run["failure_time"] < 12 and run["ise"] is None
+
+
+def test_a_redundant_arm_stretched_straight_is_stopped_before_its_torque_passes_a_limit(user_urdf, tmp_path):
+    # Three joints for the task's x and z: a push of 5 N at 10 N/m carries the reference past the
+    # 0.6 m arm's reach. Stopped where σ_min(J) < 0.05 σ_max(J), within 0.5 of its effort limits;
+    # with the absolute 1e-3 m/rad alone it ran on 13 ms more and commanded 33 times them.
+    config = tmp_path / "stretch.yaml"
+    config.write_text(
+        f"""arm: !UrdfArm
+  model: {user_urdf}
+  base_frame: base
+  end_effector_frame: tool
+  task_origin: [0.35, 0.0, 0.25]
+  task_axes: [x, z]
+  gravity: [0.0, 0.0, -9.81]
+  initial_guess: [0.0, 0.6, -1.2]
+desired_position: [0.0, 0.0]
+bound: {{offset: [0.5, 0.5], amplitude: [0.0, 0.0], frequency: [0.0, 0.0], phase: [0.0, 0.0]}}
+force: {{profile: paper-smooth, amplitude: [5.0, 0.0]}}
+proposed: {{switching_law: "off", force_bound: [6.0, 6.0]}}
+log_period: 0.0005
+"""
+    )
+    out = tmp_path / "run"
+    assert main(["run", str(config), "--duration", "14", "--out", str(out)]) == 1
+    run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
+    assert run["status"] == "failed" and 10.5 < run["failure_time"] < 11.5
+    assert run["failure"].startswith("LinAlgError: singular configuration: smallest singular value of J")
+    assert " is 0.03" in run["failure"] and ", below 0.05 of its largest (0.6" in run["failure"]
+    torque = np.load(out / "proposed.npz")["actuation"]
+    assert np.all(np.abs(torque) <= 0.5 * np.array([40.0, 40.0, 20.0]))  # the URDF's effort limits
 
 
 @pytest.mark.parametrize(

@@ -21,6 +21,7 @@ from safeadmit_drake.laws.compiled_redundancy import OK, redundant_arm_terms
 from safeadmit_drake.laws.redundancy import (
     POSTURE_DAMPING,
     POSTURE_STIFFNESS,
+    RELATIVE_SINGULAR_TOLERANCE,
     SECONDARY_THRESHOLD,
     SINGULAR_TOLERANCE,
     check_conditioning,
@@ -171,6 +172,7 @@ class TaskSpaceModel:
             held,
             *orientation_gains,
             SINGULAR_TOLERANCE,
+            RELATIVE_SINGULAR_TOLERANCE,
             SECONDARY_THRESHOLD,
         )
 

@@ -16,9 +16,10 @@ where ``v̇ = G (u - J̇ v) + c`` is the joint acceleration of
 (``P = (J_ω N)⁺``, ``G = (I - N P J_ω) J̄``, ``c = N (P r_ω + (I - P J_ω N) v̇₀)``):
 the same equations regrouped, so both agree to rounding. ``J̄`` is computed
 as there, ``L⁻ᵀ Q R⁻ᵀ`` from ``M = L Lᵀ`` and ``L⁻¹ Jᵀ = Q R``, with the same
-conditioning bounds; where a bound fails the status says so, and the caller
-takes the laws' own path (which raises with ``σ_min``, or damps ``(J_ω N)⁺``,
-:func:`~safeadmit_drake.laws.redundancy.secondary_inverse`).
+conditioning bounds on ``J`` (absolute and relative to ``σ_max(J)``); ``σ_min(J_ω N)`` is
+computed where its bound falls below ``ε``. Where a bound fails, or ``σ_min(J_ω N) < ε``, the
+status says so, and the caller takes the laws' own path (which raises with ``σ_min``, or damps
+``(J_ω N)⁺``, :func:`~safeadmit_drake.laws.redundancy.secondary_inverse`).
 """
 
 import math
@@ -29,11 +30,12 @@ from safeadmit_drake.laws.compiled_cache import compiled
 
 #: :func:`redundant_arm_terms` succeeded.
 OK = 0
-#: The bound ``det(J Jᵀ) / tr(J Jᵀ)^(m-1)`` on ``σ_min(J)²`` is below ``tol²``: ``σ_min`` must be computed.
+#: The bound ``det(J Jᵀ) / tr(J Jᵀ)^(m-1)`` on ``σ_min(J)²`` is below ``tol²`` or ``relative²`` of the
+#: bound ``tr(J Jᵀ)`` on ``σ_max(J)²``: the singular values must be computed.
 SINGULAR_BOUND = 1
 #: ``M`` is not positive definite.
 NOT_POSITIVE_DEFINITE = 2
-#: ``J_ω N`` may be near rank-deficient: its inverse may need damping (the laws decide).
+#: ``σ_min(J_ω N)`` is below ``ε``: its inverse is damped (the laws' path).
 SECONDARY_RANK = 3
 
 
@@ -168,8 +170,11 @@ def _diagonal_product_squared(R):
 
 
 @compiled
-def _conditioning_bound_holds(J, tol):
-    """Whether ``det G / tr(G)^(m-1) ≥ tol²`` for ``G = J Jᵀ`` (a lower bound on ``σ_min(J)²``)."""
+def _conditioning_bound_holds(J, tol, relative):
+    """Whether ``det G / tr(G)^(m-1) ≥ max(tol², relative² tr G)`` for ``G = J Jᵀ``.
+
+    The left side is a lower bound on ``σ_min(J)²`` and ``tr G`` an upper bound on ``σ_max(J)²``.
+    """
     G = _mm(J, J.T)
     L, ok = _cholesky(G)
     if not ok:
@@ -178,7 +183,13 @@ def _conditioning_bound_holds(J, tol):
     trace = 0.0
     for i in range(m):
         trace += G[i, i]
-    return _diagonal_product_squared(L) >= tol * tol * trace ** (m - 1)
+    return _diagonal_product_squared(L) >= max(tol * tol, relative * relative * trace) * trace ** (m - 1)
+
+
+@compiled
+def _smallest_singular_value(R):
+    """``σ_min`` of a square ``R``: the square root of the smallest eigenvalue of ``Rᵀ R``."""
+    return math.sqrt(max(0.0, np.linalg.eigvalsh(_mm(R.T, R))[0]))
 
 
 @compiled
@@ -213,6 +224,7 @@ def redundant_arm_terms(
     orientation_stiffness,
     orientation_damping,
     tol,
+    relative,
     secondary_threshold,
 ):
     """The task-space terms of a redundant arm at ``x = [q; v]`` and its computed torque's affine map.
@@ -237,12 +249,12 @@ def redundant_arm_terms(
     hold_orientation : bool
     orientation_stiffness, orientation_damping : float
         ``K`` and ``D`` of ``ω̇* = -K e_R - D ω``.
-    tol : float
-        The bound on ``σ_min(J)``.
+    tol, relative : float
+        The bounds on ``σ_min(J)`` and on ``σ_min(J) / σ_max(J)``.
     secondary_threshold : float
-        ``ε`` of :func:`~safeadmit_drake.laws.redundancy.secondary_inverse`: below the bound
-        ``det(J_ω N (J_ω N)ᵀ) / ‖J_ω N‖_F⁴ < ε²`` on ``σ_min(J_ω N)²`` the status is
-        :data:`SECONDARY_RANK`.
+        ``ε`` of :func:`~safeadmit_drake.laws.redundancy.secondary_inverse`: where
+        ``σ_min(J_ω N) < ε`` (computed where the bound ``det(J_ω N (J_ω N)ᵀ) / ‖J_ω N‖_F⁴``
+        on ``σ_min(J_ω N)²`` is below ``ε²``) the status is :data:`SECONDARY_RANK`.
 
     Returns
     -------
@@ -282,7 +294,7 @@ def redundant_arm_terms(
     T_u = np.zeros((n, m))
     tau0 = np.zeros(n)
     terms = (position, velocity, J, Jdot_v, bias, posture, J_w, r_w)
-    if not _conditioning_bound_holds(J, tol):
+    if not _conditioning_bound_holds(J, tol, relative):
         return (SINGULAR_BOUND,) + terms + (J_bar, T_u, tau0)
     L, ok = _cholesky(mass_matrix)
     if not ok:
@@ -298,7 +310,8 @@ def redundant_arm_terms(
             for j in range(n):
                 frobenius2 += J2N[i, j] * J2N[i, j]
         if not _diagonal_product_squared(R2) >= secondary_threshold * secondary_threshold * frobenius2**2:
-            return (SECONDARY_RANK,) + terms + (J_bar, T_u, tau0)
+            if not _smallest_singular_value(R2) >= secondary_threshold:  # σ(J_ω N) = σ(R₂)
+                return (SECONDARY_RANK,) + terms + (J_bar, T_u, tau0)
         P = _solve_upper(R2, Q2.T).T  # (J_ω N)⁺ = Q R⁻ᵀ
         G = J_bar - _mm(N, _mm(P, _mm(J_w, J_bar)))
         c = _mv(N, _mv(P, r_w) + posture - _mv(P, _mv(J2N, posture)))

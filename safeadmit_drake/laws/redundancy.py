@@ -41,9 +41,10 @@ solution they pick and along which direction ``N`` projects:
 Singularities of the task are not damped: a damped least-squares inverse
 would make ``J v̇ ≠ u - J̇ v`` and so silently change the task dynamics the
 safety guarantees are proved for. Instead, when the smallest singular value of
-``J`` is below :data:`SINGULAR_TOLERANCE` a :class:`numpy.linalg.LinAlgError`
-is raised. Since ``M`` is positive definite, ``J M⁻¹ Jᵀ`` is singular
-exactly when ``J`` is. A secondary task in the null space of the task (the
+``J`` is below :data:`SINGULAR_TOLERANCE`, or (for a wide ``J``, a redundant
+arm) below :data:`RELATIVE_SINGULAR_TOLERANCE` of its largest, a
+:class:`numpy.linalg.LinAlgError` is raised. Since ``M`` is positive definite,
+``J M⁻¹ Jᵀ`` is singular exactly when ``J`` is. A secondary task in the null space of the task (the
 end effector's orientation) is another matter: ``J N = 0`` keeps ``J v̇ = r``
 whatever its inverse, so near a conflict of the two tasks (``σ_min(J_ω N)``
 small, as when an arm with a wrist offset stretches its elbow) that inverse
@@ -69,16 +70,26 @@ _potrf, _trsm, _geqrf, _orgqr = lapack.dpotrf, blas.dtrsm, lapack.dgeqrf, lapack
 #: straight elbow, far from the poses its scenarios use (``σ_min ≥ 0.1``).
 SINGULAR_TOLERANCE = 1e-3
 
+#: Default bound on ``σ_min(J) / σ_max(J)`` of a redundant arm's task Jacobian, the inverse of
+#: its condition number: a pure number, whatever the arm's size (``σ_max`` is about its reach).
+#: Below it ``Λ = (J M⁻¹ Jᵀ)⁻¹`` is more than ``1 / 0.05² = 400`` times stiffer along the weakest
+#: direction than along the strongest. The UR3 of example-robot-data, stretched in the box of
+#: ``docs/examples/ur5.yaml``, is stopped at 0.05 with its torques within 0.12 of its effort
+#: limits (at 0.01 they were 1.4 times them); the named scenarios' arms stay above 0.31 and the
+#: catalogue's in ``arm-box`` above 0.19. A square ``J`` (the two-link arm) has no such bound.
+RELATIVE_SINGULAR_TOLERANCE = 0.05
+
 #: ``ε``: below this smallest singular value of a secondary task's ``J_ω N``
 #: (rad/s per rad/s of the joints, so a pure number for revolute joints) its inverse is damped.
-#: The named scenarios' arms keep ``σ_min(J_ω N) ≥ 0.98`` (and the bound of
-#: :func:`secondary_inverse` above ``0.26``), so their inverse is exact; the UR3 of
-#: example-robot-data, its elbow stretched in a box 0.4 m ahead, goes below 0.04.
-SECONDARY_THRESHOLD = 0.1
+#: The named scenarios' arms keep ``σ_min(J_ω N) ≥ 0.98`` and the catalogue's in ``arm-box``
+#: above 0.6, so their inverse is exact; the UR3 of example-robot-data, its elbow stretched in a
+#: box 0.4 m ahead, goes through 0 within a few ms, and at ``ε = 0.1`` its torque had already
+#: reached 1.9 times its effort limit on the way (0.11 of it at 0.3).
+SECONDARY_THRESHOLD = 0.3
 
 #: ``λ_max``: the damping of a secondary task's inverse at ``σ_min = 0``. Equal to ``ε``, it makes
 #: the weakest direction's gain ``σ_min / ε²`` below ``ε``: at most ``1 / ε``, falling to 0 with ``σ_min``.
-SECONDARY_DAMPING = 0.1
+SECONDARY_DAMPING = 0.3
 
 #: Default null-space posture stiffness ``K_p`` in 1/s².
 POSTURE_STIFFNESS = 25.0
@@ -88,8 +99,8 @@ POSTURE_STIFFNESS = 25.0
 POSTURE_DAMPING = 10.0
 
 
-def check_conditioning(jacobian, tol=SINGULAR_TOLERANCE):
-    """Smallest singular value of ``J``, or raise if it is below ``tol``.
+def check_conditioning(jacobian, tol=SINGULAR_TOLERANCE, relative=0.0):
+    """Smallest singular value of ``J``, or raise if it is below ``tol`` or ``relative`` of the largest.
 
     Parameters
     ----------
@@ -97,6 +108,8 @@ def check_conditioning(jacobian, tol=SINGULAR_TOLERANCE):
         Task Jacobian ``J`` with ``m ≤ n``.
     tol : float
         Lower bound on ``σ_min(J)``.
+    relative : float
+        Lower bound on ``σ_min(J) / σ_max(J)`` (0: none).
 
     Returns
     -------
@@ -106,32 +119,40 @@ def check_conditioning(jacobian, tol=SINGULAR_TOLERANCE):
     Raises
     ------
     numpy.linalg.LinAlgError
-        If ``σ_min(J) < tol`` (a kinematic singularity).
+        If ``σ_min(J) < tol`` or ``σ_min(J) < relative σ_max(J)`` (a kinematic singularity).
     """
-    sigma_min = float(np.linalg.svd(np.asarray(jacobian, dtype=float), compute_uv=False)[-1])
+    values = np.linalg.svd(np.asarray(jacobian, dtype=float), compute_uv=False)
+    sigma_min, sigma_max = float(values[-1]), float(values[0])
     if not sigma_min >= tol:
         raise np.linalg.LinAlgError(
             f"singular configuration: smallest singular value of J is {sigma_min:.3g} < {tol:.3g}"
         )
+    if not sigma_min >= relative * sigma_max:
+        raise np.linalg.LinAlgError(
+            f"singular configuration: smallest singular value of J is {sigma_min:.3g}, "
+            f"below {relative:.3g} of its largest ({sigma_max:.3g})"
+        )
     return sigma_min
 
 
-def _check_conditioning_fast(J, tol):
+def _check_conditioning_fast(J, tol, relative):
     """:func:`check_conditioning` without a singular value decomposition away from singularities.
 
     For the ``m × m`` Gram matrix ``G = J Jᵀ`` with eigenvalues ``λ₁ ≤ … ≤ λ_m``,
-    ``λ₁ = det G / (λ₂ ⋯ λ_m) ≥ det G / tr(G)^(m-1)``, and ``σ_min(J)² = λ₁``.
-    ``det G`` comes from its Cholesky factor (a few microseconds); only when
-    this lower bound is below ``tol²`` is ``σ_min`` computed.
+    ``λ₁ = det G / (λ₂ ⋯ λ_m) ≥ det G / tr(G)^(m-1)``, ``σ_min(J)² = λ₁`` and
+    ``σ_max(J)² = λ_m ≤ tr G``. ``det G`` comes from its Cholesky factor (a few
+    microseconds); only when this lower bound is below ``max(tol², relative² tr G)`` is
+    ``σ_min`` computed.
     """
     gram = J @ J.T
     factor, info = _potrf(gram, lower=1)
     if info == 0:
         m = gram.shape[0]
+        trace = float(np.trace(gram))
         det = float(np.prod(np.diag(factor))) ** 2
-        if det >= tol * tol * float(np.trace(gram)) ** (m - 1):
+        if det >= max(tol * tol, relative * relative * trace) * trace ** (m - 1):
             return
-    check_conditioning(J, tol)  # raises with σ_min, or passes when the bound was loose
+    check_conditioning(J, tol, relative)  # raises with σ_min, or passes when the bound was loose
 
 
 def _cholesky(matrix):
@@ -142,7 +163,9 @@ def _cholesky(matrix):
     return factor
 
 
-def dynamically_consistent_inverse(jacobian, mass_matrix, tol=SINGULAR_TOLERANCE):
+def dynamically_consistent_inverse(
+    jacobian, mass_matrix, tol=SINGULAR_TOLERANCE, relative=RELATIVE_SINGULAR_TOLERANCE
+):
     """``J̄ = M⁻¹ Jᵀ (J M⁻¹ Jᵀ)⁻¹``, the inertia-weighted right inverse of ``J``.
 
     Parameters
@@ -153,6 +176,8 @@ def dynamically_consistent_inverse(jacobian, mass_matrix, tol=SINGULAR_TOLERANCE
         Symmetric positive definite mass matrix ``M``.
     tol : float
         Lower bound on ``σ_min(J)``, see :func:`check_conditioning`.
+    relative : float
+        Lower bound on ``σ_min(J) / σ_max(J)``.
 
     Returns
     -------
@@ -165,7 +190,7 @@ def dynamically_consistent_inverse(jacobian, mass_matrix, tol=SINGULAR_TOLERANCE
         At a kinematic singularity, or if ``M`` is not positive definite.
     """
     J = np.asarray(jacobian, dtype=float)
-    _check_conditioning_fast(J, tol)
+    _check_conditioning_fast(J, tol, relative)
     # With M = L Lᵀ and L⁻¹ Jᵀ = Q R (thin QR), J M⁻¹ Jᵀ = Rᵀ R and
     # J̄ = L⁻ᵀ Q R⁻ᵀ. This never forms J M⁻¹ Jᵀ, whose condition number is
     # about cond(J)² cond(M), so J J̄ = I holds to a few ulps more.
@@ -291,7 +316,8 @@ def redundant_joint_acceleration(
     Raises
     ------
     numpy.linalg.LinAlgError
-        At a kinematic singularity (``σ_min(J) < tol``).
+        At a kinematic singularity (``σ_min(J) < tol``, or below
+        :data:`RELATIVE_SINGULAR_TOLERANCE` of ``σ_max(J)``).
     """
     J = np.asarray(jacobian, dtype=float)
     r = np.asarray(task_rhs, dtype=float)

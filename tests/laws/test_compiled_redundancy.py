@@ -12,6 +12,7 @@ from safeadmit_drake.laws.compiled_redundancy import (
     redundant_arm_terms,
 )
 from safeadmit_drake.laws.redundancy import (
+    RELATIVE_SINGULAR_TOLERANCE,
     SECONDARY_THRESHOLD,
     SINGULAR_TOLERANCE,
     dynamically_consistent_inverse,
@@ -66,6 +67,7 @@ def _terms(state, hold_orientation, tol=SINGULAR_TOLERANCE):
         STIFFNESS,
         DAMPING,
         tol,
+        RELATIVE_SINGULAR_TOLERANCE,
         SECONDARY_THRESHOLD,
     )
 
@@ -152,3 +154,42 @@ def test_an_orientation_task_in_conflict_with_the_position_is_left_to_the_pseudo
     Js[0] = Js[3] - 2.0 * Js[5]
     assert _terms(state, True)[0] == SECONDARY_RANK
     assert _terms(state, False)[0] == OK
+
+
+@pytest.mark.parametrize("ratio, status", [(0.03, SINGULAR_BOUND), (0.2, OK)])
+def test_a_jacobian_ill_conditioned_for_the_arms_size_is_left_to_the_laws(ratio, status):
+    """σ_min(J) = 0.03 m/rad of a 1 m arm, 30 times the absolute bound, below 0.05 σ_max: the laws raise."""
+    state = _random_state(7)
+    rng = np.random.default_rng(8)
+    U = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+    V = np.linalg.qr(rng.normal(size=(7, 3)))[0]
+    J = U @ np.diag([1.0, 0.7, ratio]) @ V.T
+    state["spatial_jacobian"][3:] = J
+    assert _terms(state, True)[0] == status
+    if status == SINGULAR_BOUND:
+        with pytest.raises(np.linalg.LinAlgError, match="0.03, below 0.05 of its largest"):
+            dynamically_consistent_inverse(J, state["mass_matrix"])
+
+
+def test_the_orientation_is_left_to_the_damped_inverse_exactly_below_its_threshold():
+    """A row of J_ω moved toward the span of J: status SECONDARY_RANK where σ_min(J_ω N) < ε, else OK.
+
+    ε = 0.3 lies above the Cholesky bound of many an exact inverse: there σ_min is computed.
+    """
+    state = _random_state(9)
+    Js = state["spatial_jacobian"]
+    conflict, away = Js[3] - 2.0 * Js[5], np.random.default_rng(10).normal(size=7)
+    M = state["mass_matrix"]
+    N = np.eye(7) - dynamically_consistent_inverse(Js[3:], M) @ Js[3:]
+    seen = set()
+    for t in np.linspace(0.0, 1.5, 76):
+        Js[0] = conflict + t * away
+        A = Js[:3] @ N
+        smallest = np.linalg.svd(A, compute_uv=False)[-1]
+        bound = np.sqrt(np.linalg.det(A @ A.T)) / np.sum(A * A)
+        if abs(smallest - SECONDARY_THRESHOLD) < 1e-9:
+            continue
+        expected = SECONDARY_RANK if smallest < SECONDARY_THRESHOLD else OK
+        assert _terms(state, True)[0] == expected
+        seen.add((expected, bound >= SECONDARY_THRESHOLD))
+    assert seen >= {(SECONDARY_RANK, False), (OK, False), (OK, True)}

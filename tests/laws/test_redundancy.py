@@ -2,6 +2,7 @@ import numpy as np
 import pytest
 
 from safeadmit_drake.laws.redundancy import (
+    RELATIVE_SINGULAR_TOLERANCE,
     SECONDARY_DAMPING,
     SECONDARY_THRESHOLD,
     SINGULAR_TOLERANCE,
@@ -17,8 +18,10 @@ from safeadmit_drake.laws.redundancy import (
 
 
 def _random_arm(rng, m, n):
-    """A random full-rank Jacobian and a well-conditioned SPD mass matrix."""
+    """A random Jacobian away from a singularity and a well-conditioned SPD mass matrix."""
     J = rng.normal(size=(m, n))
+    while np.linalg.cond(J) > 1 / RELATIVE_SINGULAR_TOLERANCE:
+        J = rng.normal(size=(m, n))
     A = rng.normal(size=(n, n))
     M = A @ A.T + n * np.eye(n)
     return J, M
@@ -137,6 +140,34 @@ def test_tolerance_bounds_the_smallest_singular_value():
     assert SINGULAR_TOLERANCE == 1e-3
     with pytest.raises(np.linalg.LinAlgError):
         dynamically_consistent_inverse(np.full((2, 3), np.nan), np.eye(3))
+
+
+def _wide_with_singular_values(rng, values, n=6):
+    """An ``m × n`` matrix with the given singular values, in random directions."""
+    U = np.linalg.qr(rng.normal(size=(len(values), len(values))))[0]
+    V = np.linalg.qr(rng.normal(size=(n, len(values))))[0]
+    return U @ np.diag(values) @ V.T
+
+
+@pytest.mark.parametrize("scale", [0.2, 1.0, 100.0])
+@pytest.mark.parametrize("ratio, singular", [(0.0499, True), (0.01, True), (0.0501, False), (0.3, False)])
+def test_a_redundant_arm_is_singular_by_its_own_size(scale, ratio, singular):
+    # σ_min / σ_max against 0.05 whatever the arm's size (σ_max, about its reach, from 20 cm to 100 m),
+    # each σ_min well above the absolute 1e-3; the Cholesky bound and the SVD decide alike.
+    J = _wide_with_singular_values(np.random.default_rng(7), scale * np.array([1.0, 0.6, ratio]))
+    M = np.diag(np.linspace(1.0, 3.0, 6))
+    assert scale * ratio > SINGULAR_TOLERANCE
+    if singular:
+        message = r"singular configuration: .* below 0.05 of its largest"
+        with pytest.raises(np.linalg.LinAlgError, match=message):
+            dynamically_consistent_inverse(J, M)
+        with pytest.raises(np.linalg.LinAlgError, match=message):
+            check_conditioning(J, relative=0.05)
+    else:
+        np.testing.assert_allclose(J @ dynamically_consistent_inverse(J, M), np.eye(3), atol=1e-12 / ratio)
+        assert check_conditioning(J, relative=0.05) == pytest.approx(scale * ratio, rel=1e-12)
+    assert RELATIVE_SINGULAR_TOLERANCE == 0.05
+    assert check_conditioning(J) == pytest.approx(scale * ratio, rel=1e-12)  # a square J's check: none
 
 
 @pytest.mark.parametrize("seed", range(5))
