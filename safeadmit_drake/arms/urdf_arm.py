@@ -43,6 +43,7 @@ from safeadmit_drake.arms.plant_parts import (
     weld_base,
     weld_groups,
 )
+from safeadmit_drake.arms.task_inertia import max_force_acceleration
 from safeadmit_drake.arms.task_space import TaskSpaceModel
 from safeadmit_drake.arms.urdf_files import (
     effort_limits,
@@ -383,14 +384,21 @@ class UrdfArmModel:
         position to its URDF limit, null when no joint has a limit;
         ``torque_limit_margin`` and ``torque_limit_fraction``: the smallest
         ``τ̄_i - |τ_i|`` (N m) and the largest ``|τ_i| / τ̄_i`` over the joints
-        with an effort limit, null when none has (:meth:`JointLimits.figures`).
+        with an effort limit, null when none has (:meth:`JointLimits.figures`);
+        ``disturbance_acceleration``, where the run has a ``disturbance``: the largest
+        ``‖J M⁻¹ Jᵀ d‖∞`` (m/s², :func:`~safeadmit_drake.arms.task_inertia.max_force_acceleration`),
+        the disturbance as the tracking error sees it, to hold against the design's ``D``.
         """
         x, tau = step_signals["plant_state"], step_signals["actuation"]
         q = x[:, : self.num_positions]
         model = self._kinematics_model()
         start = model.orientation(q[0])
         drift = max(model.orientation_drift(model.orientation(row), start) for row in q)
-        return {"orientation_drift": float(drift), **self.limits.figures(q, tau)}
+        figures = {"orientation_drift": float(drift), **self.limits.figures(q, tau)}
+        if "disturbance" in step_signals:
+            disturbance = step_signals["disturbance"]
+            figures["disturbance_acceleration"] = max_force_acceleration(model, x, disturbance)
+        return figures
 
     def limit_breaches(self, step_time, step_signals):
         """The first step end at which the run passed an effort limit, and a position limit
