@@ -3,9 +3,11 @@
 Each arm is one ``safeadmit run arm-box --set arm.robot=NAME --duration D`` (30 s by default),
 two at a time, each ended after ``--timeout`` seconds (then reported ``hung``). A run's folder
 under ``--runs`` keeps its ``stdout``, ``stderr``, ``rc`` (exit status and wall seconds) and
-``out/summary.json``. The results go to ``docs/results/arm-catalogue.json``, which the site's
-page of the catalogue shows; its ``inputs`` key, a hash of the catalogue, the scenario and the
-installed Drake and example-robot-data, tells the site build whether the file is up to date.
+``out/summary.json``. The results go to ``docs/results/arm-catalogue.json`` (with ``arm-box``'s
+``proposed.disturbance_bound`` D, against which each run's ``disturbance_acceleration`` is read),
+which the site's page of the catalogue shows; its ``inputs`` key, a hash of the catalogue, the
+scenario and the installed Drake and example-robot-data, tells the site build whether the file is
+up to date.
 With ``--collect`` the runs already in ``--runs`` are read, none is started.
 
 Usage: python benchmarks/arm_catalogue.py [--runs FOLDER] [--collect] [--duration 30] [NAME ...]
@@ -22,6 +24,7 @@ import sys
 import tempfile
 import time
 
+from safeadmit_drake import load_scenario
 from safeadmit_drake.arms.catalogue import CATALOGUE_FILE, catalogue
 from safeadmit_drake.scenario.schema import NAMED_SCENARIO_FOLDER
 
@@ -80,7 +83,8 @@ def result(name, folder):
         row["message"] = errors[-1]
     if run is not None:
         keys = ("verdict", "max_constraint_value", "mode_switches", "max_control", "torque_limit_fraction",
-                "joint_limit_margin", "max_tracking_deviation", "wall_time_s")
+                "joint_limit_margin", "max_tracking_deviation", "reference_envelope",
+                "disturbance_acceleration", "wall_time_s")
         row.update({key: run.get(key) for key in keys})
     return row
 
@@ -109,6 +113,7 @@ def main():
         "commit": commit.stdout.strip(),
         "duration": args.duration,
         "timeout": args.timeout,
+        "disturbance_bound": load_scenario("arm-box").proposed.disturbance_bound,
         "arms": [rows[name] for name in catalogue() if name in rows],
     }
     RESULTS.write_text(json.dumps(document, indent=1) + "\n")

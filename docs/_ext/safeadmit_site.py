@@ -436,6 +436,11 @@ def _catalogue_benchmark():
     return module
 
 
+def _ratio(value, bound):
+    """``value / bound`` to three figures, or a dash where either is missing."""
+    return "–" if value is None or not bound else f"{value / bound:.3g}"
+
+
 def arm_catalogue_table():
     """One row per arm of the catalogue from its committed runs; a warning when they are out of date.
 
@@ -453,9 +458,14 @@ def arm_catalogue_table():
             "example-robot-data changed): run python benchmarks/arm_catalogue.py"
         )
     rows, counts = [], {}
+    bound = results["disturbance_bound"]
     for row in results["arms"]:
         counts[row["outcome"]] = counts.get(row["outcome"], 0) + 1
         message = row.get("message", "").removeprefix("safeadmit: error: ").replace("|", "\\|")
+        disturbance = row.get("disturbance_acceleration")
+        beyond = disturbance is not None and disturbance > bound
+        if row["outcome"] == "unsafe" and beyond:
+            message = f"the disturbance's ‖Λ⁻¹d‖∞ reaches {disturbance / bound:.3g} D"
         if len(message) > MESSAGE_WIDTH:
             message = message[: message.rfind(" ", 0, MESSAGE_WIDTH)] + " …"
         wall = _number(row.get("wall_time_s"), 3)
@@ -470,11 +480,13 @@ def arm_catalogue_table():
                 _number(row.get("mode_switches")),
                 _number(row.get("torque_limit_fraction"), 3),
                 _number(row.get("max_control"), 3),
+                _ratio(row.get("max_tracking_deviation"), row.get("reference_envelope")),
+                _ratio(disturbance, bound),
                 wall,
             ]
         )
     header = ["arm", "DOF", "outcome", "max h (m)", "switches", "max \\|τ\\|/τ̄", "max \\|τ\\| (N m)"]
-    header.append("wall time (s)")
+    header += ["‖ξ − ξ_r‖∞/D̄", "‖Λ⁻¹d‖∞/D", "wall time (s)"]
     tally = ", ".join(f"{count} {outcome}" for outcome, count in sorted(counts.items()))
     return _table(header, rows) + f"\n{len(rows)} arms: {tally}; the runs of commit `{results['commit']}`.\n"
 
