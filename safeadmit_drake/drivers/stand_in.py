@@ -1,4 +1,4 @@
-"""The FR3's stand-in: franky-sim's MuJoCo FR3 behind the Franka protocol, in lockstep, with the push.
+"""The FR3's stand-in: franky-sim's MuJoCo FR3 behind the Franka protocol, in lockstep or real time.
 
 ``python -m safeadmit_drake.drivers.stand_in SCENARIO.yaml --hostnames 127.a.b.c …`` serves one FR3 of
 ``franky-sim`` (MuJoCo physics; libfranka ≥ 0.18 clients connect to it as to the robot) on the
@@ -11,18 +11,19 @@ process id.
 
 Differences from ``franky-sim -s mujoco`` (its :class:`~franky_sim.SimulationServer` loop):
 
-- **Lockstep in torque control.** Once the client's first torque command of a motion arrives,
-  each simulator step waits for the command answering the last state sent, so the client's
-  robot time advances 1 ms per packet however long its cycle takes (franky-sim's own loop steps
-  on at 1 kHz and the client would see gaps). Before that, and between motions, it runs at
-  1 kHz of wall time, holding the arm as franky-sim does.
+- **Lockstep in torque control** (the default). Once the client's first torque command of a
+  motion arrives, each simulator step waits for the command answering the last state sent, so
+  the client's robot time advances 1 ms per packet however long its cycle takes (franky-sim's
+  own loop steps on at 1 kHz and the client would see gaps). Before that, and between motions,
+  it runs at 1 kHz of wall time, holding the arm as franky-sim does.
+- **Or the robot's clock** (``--realtime``): 1 kHz of wall time throughout, the last command
+  held, late commands treated as the FR3 does (:mod:`~safeadmit_drake.drivers.stand_in_clock`);
+  at the end of each motion it prints ``motion {JSON}``, its counts (:meth:`StandIn.motion_counts`).
 - **The human's force.** The first command of a motion is the driver's hold
-  (:mod:`safeadmit_drake.drivers.franka`); from the second on, the scenario's interaction force
-  plus its disturbance (the same systems as in Drake, at the driver's robot time
-  ``t_k = k × 1 ms`` counted from the packet answering the hold) push the
-  hand's TCP through MuJoCo's ``xfrc_applied``, held over each 1 ms step, plus the latest
-  force received as ``m`` little-endian doubles (one per task axis) on the UDP port
-  ``PUSH_PORT`` (a Meshcat push).
+  (:mod:`safeadmit_drake.drivers.franka`); from the second on, the scenario's force and the
+  pushes received on the UDP port ``PUSH_PORT`` (:mod:`~safeadmit_drake.drivers.stand_in_force`)
+  push the hand, at the driver's robot time ``t_k = k × 1 ms`` counted from the packet
+  answering the hold.
 - **Its start.** The arm starts at ``--initial-positions`` (the scenario's q0).
 - **Its joints** (``--joints``): ``scenario`` (the default) gives MuJoCo's seven arm joints the
   friction and damping of the scenario's model, as Drake simulates it: the URDF's viscous
@@ -43,6 +44,7 @@ id): written for franky-sim 1.0.4.
 
 import argparse
 import contextlib
+import json
 import os
 import random
 import select
@@ -54,6 +56,11 @@ import sys
 import time
 
 import numpy as np
+
+from safeadmit_drake.drivers.stand_in_force import HandForce
+
+MOTION = "motion"
+"""The first word of the real-time stand-in's line at the end of a motion, its counts in JSON after it."""
 
 READY = "ready"
 """The first word of the line the stand-in prints once it listens."""
@@ -70,14 +77,14 @@ STOPPING_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 CANCEL_POLL_S = 0.05
 """How often :class:`StandIn` looks at ``cancelled()`` while the stand-in starts, in seconds."""
 
-TCP_OFFSET = (0.0, 0.0, 0.1034)
-"""The TCP (``fr3_hand_tcp``) in the hand's frame (m), as franky-sim's URDF places it."""
-
 JOINTS = ("scenario", "franky-sim")
 """The values of ``--joints``: the scenario model's joint dynamics, or franky-sim's."""
 
 STEP = 1e-3
 """The simulator's step and the robot's packet period (s)."""
+
+MOTION_COUNTS_TIMEOUT = 2.0
+"""How long :meth:`StandIn.motion_counts` waits for the real-time stand-in's line of a motion, in seconds."""
 
 
 class StandInError(RuntimeError):
@@ -151,22 +158,14 @@ def gravity_phantom_force(built):
     return task_force_estimate(kin.jacobian, kin.mass_matrix, g_pin - g_mujoco)
 
 
-def _task_axes_matrix(axes):
-    """``(3, m)``: the world direction of each task axis (the task frame is the world's, translated)."""
-    unit = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-    return np.array([unit[axis] for axis in axes]).T
-
-
 class _Server:
-    """One lockstepped FR3 of franky-sim (see the module docstring)."""
+    """One FR3 of franky-sim, in lockstep or on the robot's clock (see the module docstring)."""
 
     def __init__(self, scenario, hostnames, initial_positions, joints="scenario", skip_state_at=None,
-                 silent_at=None):
-        import mujoco
+                 silent_at=None, realtime=False):
         from franky_sim import SimulationServer
         from franky_sim.mujoco_simulator import MujocoSimulator
 
-        self._mujoco = mujoco
         self._sim = MujocoSimulator(enable_visualization=False)
         self._sim.init()
         self._robot = self._sim.add_robot(initial_q=tuple(initial_positions))
@@ -181,22 +180,18 @@ class _Server:
             handle(data)
 
         self._rs._handle_udp_command = handle_and_mark
-        model, data = self._sim.model, self._sim.data
-        self._data = data
-        self._hand = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "robot0_hand")
+        model = self._sim.model
         if joints == "scenario":
             self._use_scenario_joints(scenario, model, initial_positions)
-        from safeadmit_drake.diagrams.sources import ForceSchedule
-
-        self._environment = ForceSchedule(scenario)
-        self._axes = _task_axes_matrix(scenario.arm.task_axes)
-        self._push = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        self._push.bind((self._rs.hostname, 0))
-        self._push.setblocking(False)
-        self._pushed = np.zeros(len(scenario.desired_position))
+        self._force = HandForce(scenario, model, self._sim.data, self._rs.hostname)
         self._skip_state_at = skip_state_at
         self._silent_at = silent_at
         self._steps = None  # torque-control steps since the motion's first command
+        self._clock = None
+        if realtime:
+            from safeadmit_drake.drivers.stand_in_clock import RealtimeClock
+
+            self._clock = RealtimeClock(self._rs, STEP)
 
     def _use_scenario_joints(self, scenario, model, initial_positions):
         """The arm's joints with the scenario model's damping and no friction (their armature kept)."""
@@ -213,7 +208,7 @@ class _Server:
 
     @property
     def push_port(self):
-        return self._push.getsockname()[1]
+        return self._force.push_port
 
     def _torque_mode(self):
         from franky_sim.franka_robot_server import ControlMode
@@ -223,40 +218,27 @@ class _Server:
     def _udp_socket(self):
         return self._rs._FrankaServer__udp_socket
 
-    def _read_push(self):
-        while True:
-            try:
-                packet = self._push.recv(64)
-            except BlockingIOError:
-                return
-            if len(packet) == 8 * self._pushed.size:
-                self._pushed = np.array(struct.unpack(f"<{self._pushed.size}d", packet))
-
-    def _apply_force(self, t):
-        """The force at ``t`` on the TCP, as a force and moment about the hand's centre of mass."""
-        self._read_push()
-        force = self._axes @ (sum(self._environment.at(t)) + self._pushed)
-        data = self._data
-        rotation = data.xmat[self._hand].reshape(3, 3)
-        tcp = data.xpos[self._hand] + rotation @ np.asarray(TCP_OFFSET)
-        moment = np.cross(tcp - data.xipos[self._hand], force)
-        data.xfrc_applied[self._hand, :3] = force
-        data.xfrc_applied[self._hand, 3:] = moment
-
-    def _clear_force(self):
-        self._data.xfrc_applied[self._hand, :] = 0.0
+    def _report(self, counts):
+        print(f"{MOTION} {json.dumps(counts)}", flush=True)
 
     def serve(self, stopped):
         """Run until ``stopped()`` is true (looked at every step, and every 0.1 s while it waits)."""
+        clock = self._clock
         while not stopped():
             start = time.perf_counter()
             self._rs.process_commands()
+            if clock is not None and clock.reflex_due():
+                self._report(clock.reflex((self._steps - 1) * STEP))
             if not self._torque_mode():
+                if clock is not None and clock.in_motion:
+                    self._report(clock.end())
                 self._steps = None
-                self._clear_force()
+                self._force.clear()
             elif self._new_command:
+                if clock is not None and self._steps is None:
+                    clock.begin()
                 self._steps = 0 if self._steps is None else self._steps
-            elif self._steps is not None:  # lockstep: wait for the answer to the last state
+            elif self._steps is not None and clock is None:  # lockstep: wait for the answer to the last state
                 sock = self._udp_socket()
                 if sock is not None:
                     select.select([sock], [], [], 0.1)
@@ -268,24 +250,27 @@ class _Server:
                     time.sleep(0.1)
                 return
             if t is not None and t >= 0.0:
-                self._apply_force(t)
+                self._force.apply(t)
             self._server.sim.step()
             if t is not None:
                 self._steps += 1
                 if self._skip_state_at is not None and abs(t - self._skip_state_at) < 0.5 * STEP:
                     self._rs.process_commands()  # the last command again (none new: the client waits)
-                    self._apply_force((self._steps - 1) * STEP)
+                    self._force.apply((self._steps - 1) * STEP)
                     self._server.sim.step()
                     self._rs._FrankaServer__message_id += 1  # a state lost: the client sees 2 ms pass
                     self._steps += 1
             self._rs.send_state()
-            if t is None:
+            if clock is not None:
+                clock.sent()
+                clock.wait()
+            elif t is None:
                 time.sleep(max(0.0, STEP - (time.perf_counter() - start)))
 
     def close(self):
         self._server.cleanup()
         self._sim.cleanup()
-        self._push.close()
+        self._force.close()
 
 
 def _parser():
@@ -301,6 +286,7 @@ def _parser():
     parser.add_argument("--joints", choices=JOINTS, default="scenario")
     parser.add_argument("--skip-state-at", type=float, default=None, metavar="T")
     parser.add_argument("--silent-at", type=float, default=None, metavar="T")
+    parser.add_argument("--realtime", action="store_true", help="step at 1 kHz of wall time, as the robot")
     parser.add_argument("--parent", type=int, default=None, metavar="PID",
                         help="stop when this process is no longer the stand-in's parent")
     return parser
@@ -320,7 +306,8 @@ def main(argv=None):
     scenario = load_scenario(args.scenario)
     try:
         server = _Server(
-            scenario, args.hostnames, args.initial_positions, args.joints, args.skip_state_at, args.silent_at
+            scenario, args.hostnames, args.initial_positions, args.joints, args.skip_state_at, args.silent_at,
+            args.realtime,
         )
     except OSError as error:  # franky-sim found every address in use
         print(f"{UNAVAILABLE} {error}", flush=True)
@@ -351,6 +338,8 @@ class StandIn:
         The joints' dynamics: see the module docstring.
     faults : dict, optional
         ``skip_state_at`` and ``silent_at`` (robot time, s): see the module docstring.
+    realtime : bool
+        Step at 1 kHz of wall time, as the robot, rather than in lockstep: see the module docstring.
     hostnames : sequence of str, optional
         Loopback addresses to try in turn (default: random ones, :func:`free_loopback_hostnames`).
     start_timeout : float
@@ -369,13 +358,14 @@ class StandIn:
     """
 
     def __init__(self, scenario_file, initial_positions, joints="scenario", faults=None, hostnames=None,
-                 start_timeout=300.0, stop_timeout=5.0, cancelled=None):
+                 start_timeout=300.0, stop_timeout=5.0, cancelled=None, realtime=False):
         self._command = [
             sys.executable, "-m", "safeadmit_drake.drivers.stand_in", str(scenario_file),
             "--hostnames", *(hostnames or free_loopback_hostnames()),
             "--initial-positions=" + ",".join(repr(float(q)) for q in initial_positions),
-            f"--joints={joints}", f"--parent={os.getpid()}",
+            f"--joints={joints}", f"--parent={os.getpid()}", *(["--realtime"] if realtime else []),
         ]
+        self.realtime = realtime
         for name, value in (faults or {}).items():
             self._command.append(f"--{name.replace('_', '-')}={float(value)!r}")
         self._start_timeout = start_timeout
@@ -430,6 +420,22 @@ class StandIn:
         """Send the force (task axes, N) the stand-in adds to the scenario's from its next step."""
         force = np.asarray(force, dtype=float)
         self._push_socket.sendto(struct.pack(f"<{force.size}d", *force), self._push_address)
+
+    def motion_counts(self, timeout=MOTION_COUNTS_TIMEOUT):
+        """The real-time stand-in's counts of the motion just ended (its ``motion`` line), as a dict.
+
+        None in lockstep, and when no line came within ``timeout`` s (the stand-in gone or silent).
+        """
+        deadline = time.monotonic() + timeout
+        while self.realtime and (left := deadline - time.monotonic()) > 0:
+            if not select.select([self.process.stdout], [], [], left)[0]:
+                break
+            line = self.process.stdout.readline()
+            if not line:
+                break
+            if line.startswith(MOTION):
+                return json.loads(line.removeprefix(MOTION))
+        return None
 
     def __exit__(self, *exc):
         self.stop()
