@@ -177,6 +177,7 @@ class FrankaDriver:
                 f"{np.round(q0, 4).tolist()}; move it there first",
             )
         self._warm_up(np.asarray(state.q))
+        forces = ForceSchedule(scenario)  # before the hold: its 20 ms would leave packets unanswered
         if noted:
             raise Interrupted(noted[0])
         try:
@@ -189,7 +190,6 @@ class FrankaDriver:
                 "--robot", f"cannot start torque control on {driver.hostname}: {error}"
             ) from None
         loop = ControllerLoop(self.built)
-        forces = ForceSchedule(scenario)
         records, times = [], []
         start_stamp = state.time.to_sec()
         last = None
