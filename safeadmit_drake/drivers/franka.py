@@ -14,6 +14,7 @@ those of ``safeadmit run``, computed on the robot's log.
 
 - a robot-time gap: a packet ``t_k − t_{k−1} > (1 + max_missed_packets) × period`` after the last;
 - a lost connection: ``readOnce`` or ``writeOnce`` fails (the robot, or its stand-in, gone);
+  a failure that is the robot's reflex (libfranka names it) is reported as such;
 - a stalled controller: a cycle that took more than ``max_cycle_time`` s of wall time from
   the packet's arrival to the command;
 - a fault of the :class:`~safeadmit_drake.systems.safety_monitor.SafetyMonitor`;
@@ -54,6 +55,7 @@ from safeadmit_drake.simulation.verdict import failed_run, infeasible, robot_log
 from safeadmit_drake.sweep.workers import Interrupted, note_signals
 
 LOST_CONNECTION = "lost the connection to the robot"
+REFLEX = "the robot's reflex"
 ROBOT_TIME_GAP = "robot-time gap"
 STALLED = "the controller stalled"
 
@@ -61,6 +63,23 @@ STALLED = "the controller stalled"
 def interruption(signum):
     """The reason of a motion that the signal ``signum`` ended: ``interrupted (SIGTERM); …``."""
     return f"interrupted ({signal.Signals(signum).name}); the motion was ended"
+
+
+def _reflex_named(failure, counts):
+    """``failure``, or, when libfranka's exception was the robot's reflex, the failure that names it.
+
+    The robot's reflex ends the motion in ``readOnce`` with the ``ControlException``
+    ``libfranka: Move command aborted: motion aborted by reflex! ["communication_constraints_violation"]``;
+    the reason becomes ``the robot's reflex: communication_constraints_violation: …``, with the
+    reflex's robot time when the stand-in's ``counts`` give it.
+    """
+    found = failure and re.search(r"aborted by reflex! \[(.*?)\]", failure.reason)
+    if not found:
+        return failure
+    errors = found.group(1).replace('"', "")
+    when = f" at t = {counts['reflex_time_s']:.6g} s" if counts and "reflex_time_s" in counts else ""
+    detail = " ".join(failure.reason.partition("(")[2].removesuffix(")").split())
+    return RunFailure(failure.time, f"{REFLEX}: {errors}: the robot stopped the motion{when} ({detail})")
 
 
 def _monitor_message(error):
@@ -93,8 +112,11 @@ class FrankaDriver:
         scheduling (``RealtimeConfig.kEnforce``).
     stand_in : StandIn, optional
         The stand-in the robot is: the push is sent to it, and the force it applies logged
-        as ``interaction_force`` and ``disturbance``. On a real robot ``interaction_force``
-        is the robot's own estimate of the force on its hand (``O_F_ext_hat_K``).
+        as ``interaction_force`` and ``disturbance``; a real-time one's counts of the motion
+        (:meth:`~safeadmit_drake.drivers.stand_in.StandIn.motion_counts`) are among the
+        result's figures as ``stand_in_cycles``, ``stand_in_late_commands``, … On a real robot
+        ``interaction_force`` is the robot's own estimate of the force on its hand
+        (``O_F_ext_hat_K``).
     push : callable, optional
         ``push() -> force (m,)``, the person's push
         (:class:`~safeadmit_drake.drivers.meshcat_push.MeshcatPush`),
@@ -302,6 +324,8 @@ class FrankaDriver:
         step_signals = {name: np.array([record[name] for record in records]) for name in records[0]}
         reached = failure.time if failure is not None else float(step_time[-1])
         log_time, signals = resample(step_time, step_signals, scenario.log_period, reached)
+        counts = self.stand_in.motion_counts() if self.stand_in is not None else None
+        failure = _reflex_named(failure, counts)
         figures = {}
         cycles = np.asarray(self.cycle_times)
         if failure is None:
@@ -318,6 +342,7 @@ class FrankaDriver:
             driver_cycle_time_max_s=float(np.max(cycles)) if cycles.size else None,
             driver_robot=("stand-in " if self.stand_in is not None else "") + scenario.driver.hostname,
         )
+        figures.update({f"stand_in_{name}": value for name, value in (counts or {}).items()})
         result = SimulationResult(
             controller=self.controller,
             time=log_time,
