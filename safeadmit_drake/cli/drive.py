@@ -48,6 +48,8 @@ def _prepare(args):
     if not isinstance(load_scenario(args.scenario, args.config).driver, FrankaArm):
         overrides.insert(0, "driver=!FrankaArm {}")  # a Franka arm: the scenario's entry, or the defaults
     scenario = load_scenario(args.scenario, args.config, overrides, args.duration)
+    if args.realtime and not args.stand_in:
+        raise ScenarioError("--realtime", "is the stand-in's clock: pass --stand-in (a robot keeps its own)")
     if args.stand_in and args.robot and not is_loopback(args.robot):
         raise ScenarioError("--robot", f"the stand-in serves a loopback address, not {args.robot}")
     hostname = args.robot or getattr(scenario.driver, "hostname", "")  # none if not a Franka arm's (refused)
@@ -86,7 +88,7 @@ def _drive(args, scenario, controller, franka, out, settings, noted):
             franka.view = RobotView(scenario, franka.built.arm, franka.built.initial_positions, meshcat)
         try:
             if args.stand_in:
-                status = _start_stand_in(franka, scenario, args.robot, stack, noted)
+                status = _start_stand_in(franka, scenario, args, stack, noted)
                 if status is not None:
                     return status
             if noted:
@@ -112,8 +114,10 @@ def _check_free(hostname):
                             f"{COMMAND_PORT}; give another loopback address, or leave --robot out")
 
 
-def _start_stand_in(franka, scenario, hostname, stack, noted):
+def _start_stand_in(franka, scenario, args, stack, noted):
     """Start the stand-in in ``stack`` (its folder and process) for ``franka``; None, or the exit status.
+
+    At ``args.robot`` if given, on the robot's clock if ``args.realtime``.
 
     Raises
     ------
@@ -125,11 +129,13 @@ def _start_stand_in(franka, scenario, hostname, stack, noted):
     from safeadmit_drake.drivers.stand_in import AddressInUse, StandIn, StandInCancelled, StandInError
     from safeadmit_drake.scenario.load import dump_scenario
 
+    hostname = args.robot
     folder = stack.enter_context(tempfile.TemporaryDirectory(prefix="safeadmit-stand-in-"))
     scenario_file = pathlib.Path(folder) / "scenario.yaml"
     scenario_file.write_text(dump_scenario(scenario))
     stand_in = StandIn(scenario_file, franka.built.initial_positions,
-                       hostnames=[hostname] if hostname else None, cancelled=lambda: bool(noted))
+                       hostnames=[hostname] if hostname else None, cancelled=lambda: bool(noted),
+                       realtime=args.realtime)
     try:
         franka.stand_in = stack.enter_context(stand_in)
     except StandInCancelled:
@@ -143,8 +149,9 @@ def _start_stand_in(franka, scenario, hostname, stack, noted):
         print(f"safeadmit: error: --stand-in: {error}", file=sys.stderr)
         return 1
     scenario.driver.hostname = franka.stand_in.hostname
-    print(f"stand-in: franky-sim's FR3 at {scenario.driver.hostname} (process {franka.stand_in.pid})",
-          flush=True)
+    clock = "on the robot's clock, 1 kHz of wall time" if args.realtime else "in lockstep"
+    print(f"stand-in: franky-sim's FR3 at {scenario.driver.hostname} (process {franka.stand_in.pid}), "
+          f"{clock}", flush=True)
     return None
 
 
@@ -167,6 +174,11 @@ def _report(writer, controller, result, noted):
     figures = result.figures
     print(f"{figures['driver_cycles']} cycles of robot time, {figures['driver_cycles_per_wall_second']:.0f} "
           "cycles per wall second")
+    if "stand_in_cycles" in figures:
+        late, missing = figures["stand_in_late_commands"], figures["stand_in_missing_commands"]
+        print(f"stand-in: {figures['stand_in_cycles']} packets, commands late {late}, missing {missing}, "
+              f"reflexes {figures['stand_in_reflexes']} ({figures['stand_in_overruns']} of its own steps "
+              "begun late)")
     print(f"wrote {writer.out}/summary.json")
     if result.failure is not None:
         print(f"safeadmit: error: the motion was ended: {result.failure}", file=sys.stderr)

@@ -60,6 +60,11 @@ def parser():
         help="start franky-sim's FR3 as the robot, at --robot (a loopback address) or a free one, and stop "
         "it at the end",
     )
+    drive.add_argument(
+        "--realtime", action="store_true",
+        help="with --stand-in: step the stand-in at 1 kHz of wall time as the robot does, late commands "
+        "counted and 20 in a row stopping the motion (default: lockstep, waiting for each command)",
+    )
     drive.add_argument("--duration", type=float, default=None, help="seconds of robot time")
     drive.add_argument("--out", default=None, help="output folder (default results/SCENARIO-drive)")
     drive.add_argument("--config", default=None, help="YAML file overlaid on the scenario")
