@@ -173,7 +173,12 @@ def _report(writer, controller, result, noted):
     print(f"{controller}: {run['verdict']} ({run['verdict_reason']})")
     figures = result.figures
     print(f"{figures['driver_cycles']} cycles of robot time, {figures['driver_cycles_per_wall_second']:.0f} "
-          "cycles per wall second")
+          "cycles per wall second", end="")
+    if figures["driver_cycle_time_median_s"] is not None:  # the driver's part, packet to command
+        print(f"; a cycle {1e3 * figures['driver_cycle_time_median_s']:.3g} ms median, "
+              f"{1e3 * figures['driver_cycle_time_p99_s']:.3g} ms p99, "
+              f"{1e3 * figures['driver_cycle_time_max_s']:.3g} ms at most", end="")
+    print()
     if "stand_in_cycles" in figures:
         late, missing = figures["stand_in_late_commands"], figures["stand_in_missing_commands"]
         print(f"stand-in: {figures['stand_in_cycles']} packets, commands late {late}, missing {missing}, "
