@@ -28,7 +28,12 @@ def test_a_cycle_that_computed_all_along_is_the_controllers_work():
     spent, before, after = _timed(lambda: _spin(0.05))
     cause = stall_cause(spent, before, after)
     assert cause.startswith("the controller's work: the thread ran")
-    assert after.ran - before.ran == pytest.approx(spent, rel=0.5)  # schedstat's ns, not 4 ms ticks
+    assert after.ran - before.ran == pytest.approx(spent, rel=0.5)
+
+
+def test_the_time_a_short_cycle_ran_is_counted_to_the_microsecond_not_by_the_tick():
+    spent, before, after = _timed(lambda: _spin(0.0005))  # well within one scheduler tick
+    assert after.ran - before.ran == pytest.approx(spent, rel=0.5)
 
 
 def test_a_cycle_whose_thread_slept_was_blocked():

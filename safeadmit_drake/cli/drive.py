@@ -178,6 +178,8 @@ def _report(writer, controller, result, noted):
         print(f"; a cycle {1e3 * figures['driver_cycle_time_median_s']:.3g} ms median, "
               f"{1e3 * figures['driver_cycle_time_p99_s']:.3g} ms p99, "
               f"{1e3 * figures['driver_cycle_time_max_s']:.3g} ms at most", end="")
+        if figures["driver_cycle_time_max_s"] > writer.scenario.control.period:  # a packet late: why
+            print(f" ({figures['driver_slowest_cycle']})", end="")
     print()
     if "stand_in_cycles" in figures:
         late, missing = figures["stand_in_late_commands"], figures["stand_in_missing_commands"]

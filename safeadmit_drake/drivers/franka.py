@@ -141,6 +141,7 @@ class FrankaDriver:
         self._axes = [("x", "y", "z").index(axis) for axis in scenario.arm.task_axes]
         self.cycle_times = np.empty(0)
         self.cycles = 0
+        self.slowest_cycle = None
         self._warm_up(np.asarray(self.built.initial_positions, dtype=float))
 
     def run(self, noted=None):
@@ -218,6 +219,7 @@ class FrankaDriver:
         last = None
         failure = None
         k = self.cycles = 0
+        slowest, self.slowest_cycle = 0.0, None
         start = time.perf_counter()
         with contextlib.closing(UsageReader()) as usage, collector_held():
             while True:
@@ -245,6 +247,8 @@ class FrankaDriver:
                         self.view(t, q)
                     spent = time.perf_counter() - arrived
                     self.cycle_times[k] = spent
+                    if spent > slowest:  # rare once the motion runs: what made the longest cycle long
+                        slowest, self.slowest_cycle = spent, stall_cause(spent, before, usage.read())
                     k = self.cycles = k + 1
                     if spent > driver.max_cycle_time:
                         raise _Fault(t, _stalled(spent, driver.max_cycle_time, before, usage.read()))
@@ -358,6 +362,7 @@ class FrankaDriver:
             driver_cycle_time_median_s=float(np.median(cycles)) if cycles.size else None,
             driver_cycle_time_p99_s=float(np.percentile(cycles, 99)) if cycles.size else None,
             driver_cycle_time_max_s=float(np.max(cycles)) if cycles.size else None,
+            driver_slowest_cycle=self.slowest_cycle,
             driver_robot=("stand-in " if self.stand_in is not None else "") + scenario.driver.hostname,
         )
         figures.update({f"stand_in_{name}": value for name, value in (counts or {}).items()})

@@ -3,14 +3,17 @@
 A cycle's wall time is the time its thread ran, plus the time it waited, runnable, for a CPU
 that other processes held (the kernel's run queue), plus the time it was neither: blocked on
 its memory being paged back in (a major page fault), or its virtual CPU taken by the
-hypervisor. Linux counts the first two per thread in ``/proc/thread-self/schedstat``
-(nanoseconds; a read costs under a microsecond) and the page faults and involuntary context
-switches in ``getrusage(RUSAGE_THREAD)``; a :class:`UsageReader` reads both at the start of
+hypervisor. Linux counts the first exactly in the thread's CPU clock (``time.thread_time``;
+``schedstat``'s run time is brought up to date only at a tick or a switch), the second per
+thread in ``/proc/thread-self/schedstat`` (nanoseconds, brought up to date when the thread is
+given a CPU again; a read costs under a microsecond), and the page faults and involuntary
+context switches in ``getrusage(RUSAGE_THREAD)``; a :class:`UsageReader` reads both at the start of
 every cycle, and :func:`stall_cause` tells a stalled cycle's cause from two readings.
 """
 
 import os
 import resource
+import time
 from typing import NamedTuple
 
 _SCHEDSTAT = "/proc/thread-self/schedstat"
@@ -37,12 +40,8 @@ class UsageReader:
 
     def read(self):
         usage = resource.getrusage(resource.RUSAGE_THREAD)
-        if self._fd is None:
-            ran, waited = usage.ru_utime + usage.ru_stime, 0.0
-        else:
-            fields = os.pread(self._fd, 64, 0).split()
-            ran, waited = int(fields[0]) * 1e-9, int(fields[1]) * 1e-9
-        return ThreadUsage(ran, waited, usage.ru_majflt, usage.ru_nivcsw)
+        waited = 0.0 if self._fd is None else int(os.pread(self._fd, 64, 0).split()[1]) * 1e-9
+        return ThreadUsage(time.thread_time(), waited, usage.ru_majflt, usage.ru_nivcsw)
 
     def close(self):
         if self._fd is not None:
