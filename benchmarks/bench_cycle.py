@@ -26,11 +26,17 @@ difference of the two controllers' torques.
 ``realtime``: the stand-in's clock at 1 kHz of wall time) for ``--duration`` s and prints
 the driver's cycle figures from its ``summary.json`` entry.
 
-Usage: python benchmarks/bench_cycle.py [--duration 30] [--stand-in lockstep|realtime]
+``--paced`` sends a packet every millisecond of wall time (the cycles then sleep between
+packets, as a driver's), ``--fifo`` runs the replay at ``SCHED_FIFO``'s highest priority, as
+libfranka runs the driver's thread (a busy replay at that priority would meet the kernel's
+real-time throttling: pace it).
+
+Usage: python benchmarks/bench_cycle.py [--duration 30] [--stand-in lockstep|realtime] [--paced] [--fifo]
 """
 
 import argparse
 import gc
+import os
 import tempfile
 import time
 
@@ -38,6 +44,7 @@ import numpy as np
 
 from safeadmit_drake.diagrams.controller_cycle import ControllerCycle
 from safeadmit_drake.diagrams.controller_only import ControllerLoop, build_controller_diagram
+from safeadmit_drake.drivers.real_time import scheduling_kept
 from safeadmit_drake.scenario.load import dump_scenario, load_scenario
 from safeadmit_drake.simulation.simulate import simulate
 
@@ -119,8 +126,12 @@ def figures(nanoseconds):
     )
 
 
-def replay(scenario, times, positions, velocities, torques):
-    """Both cycles on the packets; ``(diagram parts, fast parts, largest torque difference)``."""
+def replay(scenario, times, positions, velocities, torques, paced=False):
+    """Both cycles on the packets; ``(diagram parts, fast parts, largest torque difference)``.
+
+    ``paced``: a packet every millisecond of wall time, as from the robot (the two cycles of a
+    packet, then a sleep to the next millisecond).
+    """
     loop = ControllerLoop(build_controller_diagram(scenario))
     cycle = ControllerCycle(build_controller_diagram(scenario), times.size)
     clock = time.perf_counter_ns
@@ -131,7 +142,11 @@ def replay(scenario, times, positions, velocities, torques):
     gc.freeze()
     gc.disable()
     try:
+        due = time.perf_counter()
         for k, (t, q, v) in enumerate(zip(times, positions.tolist(), velocities.tolist(), strict=True)):
+            if paced:
+                due += 1e-3
+                time.sleep(max(due - time.perf_counter(), 0.0))
             if k % 2:
                 fast[k], b = fast_cycle(cycle, t, q, v, clock, torques)
                 slow[k], a = diagram_cycle(loop, t, q, v, clock, torques)
@@ -173,18 +188,21 @@ def drive(scenario_name, duration, mode):
     summary = summarize(result, robot)
     cycles = driver.cycle_times[: driver.cycles] * 1e9
     print(f"stand-in ({mode}), {duration:g} s: {summary['verdict']}, "
-          f"max h {summary['max_constraint_value']:.5g} m, {summary['mode_switches']} switches, "
+          f"max h {summary['max_constraint_value']} m, {summary['mode_switches']} switches, "
           f"failure {result.failure}")
     print(f"  {'cycle':15s} {figures(cycles)}   ({cycles.size} cycles)")
-    for key in sorted(summary):
+    for key in sorted(result.figures):  # the summary's are null for a failed run
         if key.startswith("driver_") or key.startswith("stand_in_"):
-            print(f"  {key} = {summary[key]}")
+            print(f"  {key} = {result.figures[key]}")
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--duration", type=float, default=30.0)
     parser.add_argument("--stand-in", choices=("lockstep", "realtime"))
+    parser.add_argument("--paced", action="store_true", help="a packet every millisecond of wall time")
+    parser.add_argument("--fifo", action="store_true",
+                        help="the replay at SCHED_FIFO's highest priority, as libfranka's driver thread")
     args = parser.parse_args()
     import pylibfranka
 
@@ -192,7 +210,10 @@ def main():
     times, positions, velocities, run = packets(load_scenario("fr3-box", duration=args.duration))
     print(f"fr3-box, {args.duration:g} s in Drake: {times.size} packets; every figure µs, "
           "median / p99 / p99.9 / max")
-    slow, fast, largest = replay(scenario, times, positions, velocities, pylibfranka.Torques)
+    with scheduling_kept():
+        if args.fifo:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(os.sched_get_priority_max(os.SCHED_FIFO)))
+        slow, fast, largest = replay(scenario, times, positions, velocities, pylibfranka.Torques, args.paced)
     print_parts("diagram (ControllerLoop)", DIAGRAM_PARTS, slow)
     print_parts("fast (ControllerCycle)", FAST_PARTS, fast)
     ratio = np.median(slow.sum(axis=1)) / np.median(fast.sum(axis=1))
