@@ -1,5 +1,6 @@
 """The fast cycle of the controller diagram against the diagram itself, packet by packet."""
 
+import dataclasses
 import importlib.metadata
 
 import numpy as np
@@ -30,9 +31,9 @@ def _packets(force, duration):
     return scenario, run, k[on][first] * period, run.step_signals["plant_state"][on][first]
 
 
-def _step_both(scenario, times, states):
-    loop = ControllerLoop(build_controller_diagram(scenario))
-    cycle = ControllerCycle(build_controller_diagram(scenario), times.size)
+def _step_both(scenario, times, states, controller="proposed"):
+    loop = ControllerLoop(build_controller_diagram(scenario, controller))
+    cycle = ControllerCycle(build_controller_diagram(scenario, controller), times.size)
     torques, faults = [], []
     for t, x in zip(times, states, strict=True):
         outcome = []
@@ -48,15 +49,17 @@ def _step_both(scenario, times, states):
     return loop, cycle, np.array(torques), faults
 
 
-def test_the_fast_cycle_commands_the_diagrams_torques_every_cycle_of_a_pushed_run():
+@pytest.mark.parametrize("controller", ["proposed", "invariance", "cbf"])
+def test_the_fast_cycle_commands_the_diagrams_torques_every_cycle_of_a_pushed_run(controller):
     scenario, run, times, states = _packets(10.0, 1.0)
     assert len(run.switch_events) >= 4 and run.failure is None  # the modes switch in this run
-    loop, cycle, torques, faults = _step_both(scenario, times, states)
+    loop, cycle, torques, faults = _step_both(scenario, times, states, controller)
     assert faults == [] and len(torques) == times.size
     # The same laws on the same arrays: equal to rounding, cycle by cycle.
     np.testing.assert_allclose(torques[:, 1], torques[:, 0], rtol=0, atol=1e-9)
     np.testing.assert_allclose(cycle.gravity_torque, loop.gravity_torque, rtol=0, atol=1e-9)
     assert cycle.switch_events() == loop.switch_events()
+    assert (len(cycle.switch_events()) > 0) == (controller == "proposed")
     logged, fast = loop.signals(), cycle.signals()
     assert set(fast) == set(logged)
     for name, values in logged.items():
@@ -72,13 +75,14 @@ def test_the_fast_cycle_faults_at_the_diagrams_cycle_with_its_message():
     assert t == pytest.approx(run.failure.time) and len(torques) == round(t / scenario.control.period)
 
 
-def test_a_baseline_is_left_to_the_diagram_and_the_log_holds_its_capacity():
+def test_a_controller_it_does_not_know_is_left_to_the_diagram_and_the_log_holds_its_capacity():
     scenario = load_scenario("fr3-box")
-    baseline = build_controller_diagram(scenario, "invariance")
-    assert not supports(baseline)
-    with pytest.raises(ValueError, match="drive this one with ControllerLoop"):
-        ControllerCycle(baseline, 10)
     built = build_controller_diagram(scenario)
+    assert supports(built) and supports(build_controller_diagram(scenario, "invariance"))
+    unknown = dataclasses.replace(built, parts=dataclasses.replace(built.parts, controller=object()))
+    assert not supports(unknown)
+    with pytest.raises(ValueError, match="drive this one with ControllerLoop"):
+        ControllerCycle(unknown, 10)
     cycle = ControllerCycle(built, 2)
     q0, period = built.initial_positions, scenario.control.period
     for k in range(2):

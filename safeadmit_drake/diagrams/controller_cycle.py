@@ -28,21 +28,47 @@ steps both on the same packets and finds the same torques, cycle by cycle.
 
 import numpy as np
 
+from safeadmit_drake.systems.sampled_baseline_controller import SampledBaselineController
 from safeadmit_drake.systems.sampled_proposed_controller import SampledProposedController
 
 _SYSTEMS = ("momentum_observer", "torque_limiter", "safety_monitor")
 
 
-def supports(built):
-    """Whether :class:`ControllerCycle` computes ``built``'s cycle: the proposed controller with
-    the observer's estimate and the safety layer (what ``safeadmit drive`` runs on an FR3).
+def _proposed_sample(controller, t, kin, f, state):
+    """:meth:`SampledProposedController.sample` on the cycle's ``state`` (its state ports' values)."""
+    sample = controller.sample(t, kin, f, state["reference_state"], state["mode"], state["gain_estimates"])
+    new = {"reference_state": sample.reference, "mode": sample.modes, "gain_estimates": sample.estimates,
+           "actuation": sample.torque}
+    return new, sample.switches
 
-    Other controllers' drives go through :class:`~safeadmit_drake.diagrams.controller_only.ControllerLoop`.
+
+def _baseline_sample(controller, t, kin, f, state):
+    """:meth:`SampledBaselineController.sample` on the cycle's ``state``: no switches."""
+    torque, u, reference, count = controller.sample(
+        t, kin, f, state["reference_state"], state["intervention_count"]
+    )
+    new = {"reference_state": reference, "task_command": u, "intervention_count": count, "actuation": torque}
+    return new, ()
+
+
+_SAMPLES = {
+    SampledProposedController: (("reference_state", "mode", "gain_estimates", "actuation"), _proposed_sample),
+    SampledBaselineController: (
+        ("reference_state", "task_command", "intervention_count", "actuation"), _baseline_sample
+    ),
+}
+"""Per sampled controller: the output ports of its state (``actuation`` its held ``τ_k``), and its sample."""
+
+
+def supports(built):
+    """Whether :class:`ControllerCycle` computes ``built``'s cycle: a sampled controller (the proposed
+    one or a baseline) with the observer's estimate and the safety layer, as ``safeadmit drive`` runs.
+
+    Any other goes through :class:`~safeadmit_drake.diagrams.controller_only.ControllerLoop`.
     """
     diagram = built.diagram
-    return isinstance(built.parts.controller, SampledProposedController) and all(
-        diagram.HasSubsystemNamed(name) for name in _SYSTEMS
-    )
+    systems = all(diagram.HasSubsystemNamed(name) for name in _SYSTEMS)
+    return type(built.parts.controller) in _SAMPLES and systems
 
 
 class ControllerCycle:
@@ -66,7 +92,7 @@ class ControllerCycle:
     def __init__(self, built, capacity):
         if not supports(built):
             raise ValueError(
-                f"{built.diagram.get_name()}: the fast cycle computes the proposed controller with the "
+                f"{built.diagram.get_name()}: the fast cycle computes a sampled controller with the "
                 "observer and the safety layer; drive this one with ControllerLoop"
             )
         self.built = built
@@ -77,10 +103,8 @@ class ControllerCycle:
         self._xi_d = np.asarray(built.desired_position, dtype=float)
         context = diagram.CreateDefaultContext()  # the initial state, from the systems' declarations
         own = controller.GetMyContextFromRoot(context)
-        self._reference, self._modes, self._estimates, self._held = (
-            controller.GetOutputPort(name).Eval(own).copy()
-            for name in ("reference_state", "mode", "gain_estimates", "actuation")
-        )
+        ports, self._sample = _SAMPLES[type(controller)]
+        self._state = {name: controller.GetOutputPort(name).Eval(own).copy() for name in ports}
         self._previous = self._limiter.previous(self._limiter.GetMyContextFromRoot(context)).copy()
         self._f_last = np.zeros(self._xi_d.size)
         self._memory = None
@@ -88,16 +112,10 @@ class ControllerCycle:
         self._sampled = False
         self._kin = self._task_state = self._applied = self._f = None
         self.gravity_torque = None
-        n, m = self._held.size, self._xi_d.size
-        sizes = {
-            "task_state": 2 * m,
-            "actuation": n,
-            "commanded_torque": n,
-            "reference_state": 2 * m,
-            "mode": m,
-            "gain_estimates": self._estimates.size,
-            "force_estimate": m,
-        }
+        m = self._xi_d.size
+        sizes = {name: value.size for name, value in self._state.items() if name != "actuation"}
+        n = self._held.size
+        sizes.update(task_state=2 * m, actuation=n, commanded_torque=n, force_estimate=m)
         unknown = set(built.logged) - set(sizes) - {"gain"}
         if unknown:
             raise ValueError(f"the fast cycle does not log {sorted(unknown)}")
@@ -144,12 +162,10 @@ class ControllerCycle:
     def record(self):
         """The signals of ``t_k`` before the updates, into the log's next row."""
         k, log = self.count, self._log
+        for name, value in self._state.items():
+            log["commanded_torque" if name == "actuation" else name][k] = value
         log["task_state"][k] = self._task_state
         log["actuation"][k] = self._applied
-        log["commanded_torque"][k] = self._held
-        log["reference_state"][k] = self._reference
-        log["mode"][k] = self._modes
-        log["gain_estimates"][k] = self._estimates
         log["force_estimate"][k] = self._f_last
         self.count = k + 1
 
@@ -158,13 +174,15 @@ class ControllerCycle:
         _, self._f, self._memory = self._observer.estimate(self._memory, self._kin, self._applied, t)
 
     def sample(self, t):
-        """The controller's sample with ``f̂_k``, and its commit: ``τ_k``, ``E_r,k+1``, ``p_k``, the gains."""
-        sample = self._controller.sample(t, self._kin, self._f, self._reference, self._modes, self._estimates)
-        self._held, self._reference, self._modes, self._estimates = (
-            sample.torque, sample.reference, sample.modes, sample.estimates
-        )
+        """The controller's sample with ``f̂_k``, and its commit: ``τ_k``, ``E_r,k+1``, all its state."""
+        self._state, switches = self._sample(self._controller, t, self._kin, self._f, self._state)
         self._f_last = self._f
-        self._switches.extend(sample.switches)
+        self._switches.extend(switches)
+
+    @property
+    def _held(self):
+        """``τ_k-1``, the controller's held torque."""
+        return self._state["actuation"]
 
     def limit(self):
         """The limiter's commit of ``τ̄_k-1`` (from the second sample on, as its update) and ``τ̄_k``."""
@@ -181,8 +199,9 @@ class ControllerCycle:
         than in the cycle.
         """
         log = {name: values[: self.count] for name, values in self._log.items()}
-        gain = self._controller.gain
-        log["gain"] = np.array([gain(p, K) for p, K in zip(log["mode"], log["gain_estimates"], strict=True)])
+        if "gain" in self.built.logged:
+            gain, modes, estimates = self._controller.gain, log["mode"], log["gain_estimates"]
+            log["gain"] = np.array([gain(p, K) for p, K in zip(modes, estimates, strict=True)])
         return {name: log[name] for name in self.built.logged}
 
     def switch_events(self):

@@ -3,9 +3,10 @@
 Each cycle ``k`` of the loop reads the robot's state packet (``readOnce``), whose time
 stamp gives the robot time ``t_k``, counted from the packet answering the motion's first
 command (a hold: no torque beyond the robot's own gravity compensation, sent at once, so that
-the first controlled packet does not wait for the first cycle's computation); the
-:class:`~safeadmit_drake.diagrams.controller_only.ControllerLoop` advances the controller diagram
-to ``t_k`` with the packet's ``q_k`` and ``dq_k`` and returns ``τ̄_k``; the driver sends
+the first controlled packet does not wait for the first cycle's computation); the controller
+diagram's cycle (:class:`~safeadmit_drake.diagrams.controller_cycle.ControllerCycle`, its systems'
+laws without the Simulator) at ``t_k`` with the packet's ``q_k`` and ``dq_k`` returns ``τ̄_k``;
+the driver sends
 ``τ̄_k − g(q_k)`` (``writeOnce``), since the robot adds the gravity torque of its own model
 to every command. Every cycle is logged, so the run's figures, summary and verdict are
 those of ``safeadmit run``, computed on the robot's log.

@@ -65,15 +65,33 @@ class SampledBaselineController(SampledController):
         self.DeclareStateOutputPort("intervention_count", count)
         self._declare_task_state()
 
+    def sample(self, t, kin, f, reference, count):
+        """The sample at ``t_k``: ``(τ_k, u_k, E_r,k+1, count)``.
+
+        ``kin`` is the controller's model's
+        :class:`~safeadmit_drake.arms.task_space.TaskSpaceState` of ``[q_k; v_k]``, ``f`` the
+        force ``f_k``, ``reference`` ``E_r,k`` and ``count`` the interventions so far. What
+        :meth:`_update` commits, and what a driver's cycle
+        (:class:`~safeadmit_drake.diagrams.controller_cycle.ControllerCycle`) computes without
+        the Simulator.
+        """
+        u, E_r_next, intervened = self._law(t, kin.position, kin.velocity, np.array(reference), f)
+        torque = TaskSpaceModel.computed_torque(kin, u, f)
+        return torque, np.asarray(u, dtype=float), np.asarray(E_r_next, dtype=float), (
+            count + np.asarray(intervened, dtype=float)
+        )
+
     def _update(self, context, state):
-        kin = self._model.evaluate(self._measured_state(context))
-        f = self._force.Eval(context)
         discrete = state.get_mutable_discrete_state()
-        E_r = discrete.get_vector(self._reference).CopyToVector()
-        u, E_r_next, intervened = self._law(context.get_time(), kin.position, kin.velocity, E_r, f)
-        discrete.set_value(self._torque, TaskSpaceModel.computed_torque(kin, u, f))
+        torque, u, E_r_next, count = self.sample(
+            context.get_time(),
+            self._model.evaluate(self._measured_state(context)),
+            self._force.Eval(context),
+            discrete.get_vector(self._reference).CopyToVector(),
+            discrete.get_vector(self._count).CopyToVector(),
+        )
+        discrete.set_value(self._torque, torque)
         discrete.set_value(self._command, u)
         discrete.set_value(self._reference, E_r_next)
-        count = discrete.get_vector(self._count).CopyToVector()
-        discrete.set_value(self._count, count + np.asarray(intervened, dtype=float))
+        discrete.set_value(self._count, count)
         return _SUCCEEDED
