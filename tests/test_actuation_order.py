@@ -10,6 +10,7 @@ from safeadmit_drake.arms import UrdfArm, UrdfArmModel
 from safeadmit_drake.arms.plant_parts import actuation_from_joint_torques, joint_actuators
 from safeadmit_drake.cli import main
 from safeadmit_drake.models import MODELS_FOLDER
+from tests.arm_scenario import arm_scenario
 
 SPATIAL = (MODELS_FOLDER / "spatial_3dof_arm.urdf").read_text()
 FIGURES = (
@@ -60,30 +61,11 @@ def test_each_joints_torque_goes_to_its_own_actuator_with_its_own_limit(tmp_path
     np.testing.assert_array_equal(plant.MakeActuationMatrix() @ u, tau)  # a permutation: exact
 
 
-def _scenario(path, arm):
-    three, zeros = "[1.0, 1.0, 1.0]", "[0.0, 0.0, 0.0]"
-    path.write_text(f"""name: order
-arm: !UrdfArm {{model: {arm.model}, base_frame: base, end_effector_frame: tool,
-  task_origin: [0.35, 0.0, 0.25], task_axes: [x, y, z], gravity: [0.0, 0.0, -9.81],
-  initial_guess: [0.0, 0.6, -1.2]}}
-desired_position: {zeros}
-bound: {{offset: [0.1, 0.1, 0.1], amplitude: {zeros}, frequency: {zeros}, phase: {zeros}}}
-admittance: {{mass: {three}, damping: [15.0, 15.0, 15.0], stiffness: [10.0, 10.0, 10.0]}}
-force: {{profile: paper-smooth, amplitude: [0.6, 0.0, 0.0]}}
-disturbance: {{gain: {three}}}
-proposed:
-  compliant: {{stiffness: [10.0, 10.0, 10.0], damping: [15.0, 15.0, 15.0]}}
-  stiff: {{stiffness: [40.0, 40.0, 40.0], damping: [50.0, 50.0, 50.0]}}
-  force_bound: [1.2, 1.2, 1.2]
-  adaptation_rate: [10.0, 8.0, 8.0]
-""")
-    return path
-
-
 def test_an_arm_declared_tip_first_runs_as_the_same_arm_declared_base_first(tmp_path):
     runs = {}
     for name, order in (("in_order", 1), ("reversed", -1)):
-        config = _scenario(tmp_path / f"{name}.yaml", _arm(tmp_path, name, _declared(SPATIAL, order)))
+        config = tmp_path / f"{name}.yaml"
+        config.write_text(arm_scenario(_arm(tmp_path, name, _declared(SPATIAL, order)).model))
         assert main(["run", str(config), "--duration", "14", "--out", str(tmp_path / name)]) == 0
         runs[name] = json.loads((tmp_path / name / "summary.json").read_text())["runs"]["proposed"]
     assert runs["in_order"]["mode_switches"] >= 1  # the push reaches a wall by 14 s

@@ -8,36 +8,7 @@ import pytest
 
 from safeadmit_drake.cli import main
 from safeadmit_drake.models import MODELS_FOLDER
-
-
-def _scenario(urdf, **arm):
-    """A scenario file for a 3-axis arm from ``urdf``, the push on x from t = 10 s."""
-    fields = {
-        "model": str(urdf),
-        "base_frame": "base",
-        "end_effector_frame": "tool",
-        "task_origin": "[0.35, 0.0, 0.25]",
-        "task_axes": "[x, y, z]",
-        "gravity": "[0.0, 0.0, -9.81]",
-        "initial_guess": "[0.0, 0.6, -1.2]",
-        **arm,
-    }
-    lines = "\n".join(f"  {key}: {value}" for key, value in fields.items())
-    three, zeros = "[1.0, 1.0, 1.0]", "[0.0, 0.0, 0.0]"
-    return f"""name: user-arm
-arm: !UrdfArm
-{lines}
-desired_position: [0.0, 0.0, 0.0]
-bound: {{offset: [0.1, 0.1, 0.1], amplitude: {zeros}, frequency: {zeros}, phase: {zeros}}}
-admittance: {{mass: {three}, damping: [15.0, 15.0, 15.0], stiffness: [10.0, 10.0, 10.0]}}
-force: {{profile: paper-smooth, amplitude: [0.6, 0.0, 0.0]}}
-disturbance: {{gain: {three}}}
-proposed:
-  compliant: {{stiffness: [10.0, 10.0, 10.0], damping: [15.0, 15.0, 15.0]}}
-  stiff: {{stiffness: [40.0, 40.0, 40.0], damping: [50.0, 50.0, 50.0]}}
-  force_bound: [1.2, 1.2, 1.2]
-  adaptation_rate: [10.0, 8.0, 8.0]
-"""
+from tests.arm_scenario import arm_scenario
 
 
 @pytest.fixture
@@ -51,7 +22,7 @@ def user_urdf(tmp_path):
 
 def test_a_users_urdf_runs_from_a_yaml_file_alone(user_urdf, tmp_path):
     config = tmp_path / "my_arm.yaml"
-    config.write_text(_scenario(user_urdf))
+    config.write_text(arm_scenario(user_urdf))
     out = tmp_path / "run"
     assert main(["run", str(config), "--duration", "14", "--out", str(out)]) == 0
     run = json.loads((out / "summary.json").read_text())["runs"]["proposed"]
@@ -68,7 +39,7 @@ def test_a_run_beyond_an_effort_limit_is_infeasible_naming_the_joint(user_urdf, 
     shoulder = '<limit lower="-2.0" upper="2.0" effort='
     user_urdf.write_text(user_urdf.read_text().replace(f'{shoulder}"40"', f'{shoulder}"2"'))
     config = tmp_path / "weak.yaml"
-    config.write_text(_scenario(user_urdf))
+    config.write_text(arm_scenario(user_urdf))
     out = tmp_path / "run"
     assert main(["run", str(config), "--duration", "0.5", "--out", str(out)]) == 1
     printed = capsys.readouterr()
@@ -96,7 +67,7 @@ def test_a_run_beyond_an_effort_limit_is_infeasible_naming_the_joint(user_urdf, 
 )
 def test_bad_arm_input_exits_2_naming_the_field(user_urdf, tmp_path, capsys, arm, field):
     config = tmp_path / "bad.yaml"
-    config.write_text(_scenario(user_urdf, **arm))
+    config.write_text(arm_scenario(user_urdf, **arm))
     assert main(["run", str(config), "--out", str(tmp_path / "never")]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"safeadmit: error: {field}: ") and err.count("\n") == 1
@@ -162,7 +133,7 @@ def test_a_users_urdf_that_fails_a_physical_check_exits_2_naming_the_link_or_joi
 ):
     user_urdf.write_text(user_urdf.read_text().replace(old, new, 1))
     config = tmp_path / "bad.yaml"
-    config.write_text(_scenario(user_urdf))
+    config.write_text(arm_scenario(user_urdf))
     assert main(["run", str(config), "--out", str(tmp_path / "never")]) == 2
     err = capsys.readouterr().err
     assert err.startswith("safeadmit: error: arm.model: ") and err.count("\n") == 1
