@@ -69,25 +69,17 @@ def diagram_cycle(loop, t, q, v, clock, torques):
     marks = [clock()]
     q, v = np.asarray(q), np.asarray(v)
     marks.append(clock())
-    context = loop._context
-    loop._q.FixValue(context, q)
-    loop._v.FixValue(context, v)
+    loop.set_inputs(q, v)
     marks.append(clock())
-    if not loop._started:
-        context.SetTime(t)
-        loop._simulator.Initialize()
-        loop._started = True
-    else:
-        loop._simulator.AdvanceTo(t)
+    loop.advance(t)
     marks.append(clock())
-    loop._records.append({name: port.Eval(context).copy() for name, port in loop._logged})
+    loop.record()
     marks.append(clock())
-    loop._simulator.AdvancePendingEvents()
+    loop.update()
     marks.append(clock())
-    tau = loop._actuation.Eval(context).copy()
+    tau = loop.actuation()
     marks.append(clock())
-    loop._plant.SetPositions(loop._plant_context, q)
-    command = tau + loop._plant.CalcGravityGeneralizedForces(loop._plant_context)
+    command = tau - loop.gravity(q)
     marks.append(clock())
     torques(command.tolist())
     marks.append(clock())

@@ -115,27 +115,50 @@ class ControllerLoop:
         self._plant, self._plant_context = plant, plant.CreateDefaultContext()
         self.gravity_torque = None
 
-    @property
-    def count(self):
-        """The cycles stepped so far."""
-        return len(self._records)
-
     def step(self, t, q, v):
-        """``τ̄_k`` for the packet at robot time ``t``; sets :attr:`gravity_torque` ``g(q_k)``."""
-        context = self._context
-        self._q.FixValue(context, q)
-        self._v.FixValue(context, v)
+        """``τ̄_k`` for the packet at robot time ``t``; sets :attr:`gravity_torque` ``g(q_k)``.
+
+        The stages in order: :meth:`set_inputs`, :meth:`advance`, :meth:`record`,
+        :meth:`update`, :meth:`actuation`, :meth:`gravity` (a benchmark times them one by one).
+        """
+        self.set_inputs(q, v)
+        self.advance(t)
+        self.record()
+        self.update()
+        tau = self.actuation()
+        self.gravity_torque = self.gravity(q)
+        return tau
+
+    def set_inputs(self, q, v):
+        """The packet's ``q_k``, ``v_k`` fixed on the input ports."""
+        self._q.FixValue(self._context, q)
+        self._v.FixValue(self._context, v)
+
+    def advance(self, t):
+        """The context to ``t_k`` (initialized there at the first packet): the monitor's check."""
         if not self._started:
-            context.SetTime(t)
+            self._context.SetTime(t)
             self._simulator.Initialize()
             self._started = True
         else:
             self._simulator.AdvanceTo(t)
-        self._records.append({name: port.Eval(context).copy() for name, port in self._logged})
+
+    def record(self):
+        """Every logged signal at ``t_k``, before the updates."""
+        self._records.append({name: port.Eval(self._context).copy() for name, port in self._logged})
+
+    def update(self):
+        """The updates due at ``t_k``: the observer's, the controller's and the limiter's."""
         self._simulator.AdvancePendingEvents()
+
+    def actuation(self):
+        """``τ̄_k``, the limited torque to apply until the next packet."""
+        return self._actuation.Eval(self._context).copy()
+
+    def gravity(self, q):
+        """``g(q)`` of the controller's model, the holding torque a Franka arm adds to a command."""
         self._plant.SetPositions(self._plant_context, q)
-        self.gravity_torque = -self._plant.CalcGravityGeneralizedForces(self._plant_context)
-        return self._actuation.Eval(context).copy()
+        return -self._plant.CalcGravityGeneralizedForces(self._plant_context)
 
     def signals(self):
         """The signals of each cycle at ``t_k`` before its updates, ``{name: (cycles, size) array}``."""
