@@ -106,10 +106,11 @@ class ControllerCycle:
         ports, self._sample = _SAMPLES[type(controller)]
         self._state = {name: controller.GetOutputPort(name).Eval(own).copy() for name in ports}
         self._previous = self._limiter.previous(self._limiter.GetMyContextFromRoot(context)).copy()
-        self._f_last = np.zeros(self._xi_d.size)
+        self._f_last = self._observer.GetOutputPort("sampled_force_estimate").Eval(
+            self._observer.GetMyContextFromRoot(context)
+        ).copy()
         self._memory = None
         self._switches = []
-        self._sampled = False
         self._kin = self._task_state = self._applied = self._f = None
         self.gravity_torque = None
         m = self._xi_d.size
@@ -186,9 +187,8 @@ class ControllerCycle:
 
     def limit(self):
         """The limiter's commit of ``τ̄_k-1`` (from the second sample on, as its update) and ``τ̄_k``."""
-        if self._sampled:
+        if self.count > 1:  # not the first sample
             self._previous = self._applied
-        self._sampled = True
         return self._limiter.limited(self._held, self._previous)
 
     def signals(self):

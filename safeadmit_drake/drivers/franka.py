@@ -301,9 +301,9 @@ class FrankaDriver:
         """
         period = self.scenario.control.period
         try:
-            for loop in (ControllerLoop(self.built), self._loop(2)):
-                for k in range(2):
-                    loop.step(k * period, q, np.zeros_like(q))
+            loop = self._loop(2)
+            for k in range(2):
+                loop.step(k * period, q, np.zeros_like(q))
         except RuntimeError as error:
             fault = _monitor_message(error).partition(": ")[2]  # after "safety_monitor: "
             field = fault_field(fault)
