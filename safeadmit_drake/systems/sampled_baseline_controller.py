@@ -87,8 +87,8 @@ class SampledBaselineController(SampledController):
             context.get_time(),
             self._model.evaluate(self._measured_state(context)),
             self._force.Eval(context),
-            discrete.get_vector(self._reference).CopyToVector(),
-            discrete.get_vector(self._count).CopyToVector(),
+            discrete.value(self._reference),  # sample copies what the law reads
+            discrete.value(self._count),
         )
         discrete.set_value(self._torque, torque)
         discrete.set_value(self._command, u)
