@@ -57,7 +57,7 @@ def _invariance_function(h, h_dot, gamma):
 
 
 @compiled
-def _axis_mode(t, e_r, e_r_dot, force, axis, envelope, law, hysteresis, mode):
+def axis_mode(t, e_r, e_r_dot, force, axis, envelope, law, hysteresis, mode):
     """``(p, Φ_max, g)`` of one axis: ``k_c(t)`` and its rates, the upper and lower constraint
     terms (:func:`~safeadmit_drake.laws.invariance.box_axis_terms`), ``Φ_max`` and the
     switching law's guard and next mode."""
@@ -177,7 +177,7 @@ def proposed_sample(
     for i in range(m):
         # 1. Φ_max of the axis and its switching law.
         mode = int(modes[i])
-        p, phi, guard = _axis_mode(
+        p, phi, guard = axis_mode(
             t, reference[i], reference[m + i], force[i], axes[i], envelope, law, hysteresis, mode
         )
         switches += p != mode

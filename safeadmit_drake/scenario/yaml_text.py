@@ -121,16 +121,30 @@ def check_yaml_size(text, limit=MAX_YAML_NODES, rows=MAX_FORCE_TABLE_ROWS):
 def load_yaml_bounded(text):
     """The data of YAML ``text`` (safe types only), refused beyond the limit of :func:`check_yaml_size`."""
     check_yaml_size(text)
-    return yaml.safe_load(text)
+    return _load(text, _EVENT_PARSER, yaml.SafeLoader)
 
 
-class _TagTolerantLoader(yaml.SafeLoader):
-    """A YAML loader that reads a tagged mapping (``!UrdfArm {…}``) as a plain mapping."""
+def _load(text, fast, plain):
+    """``text`` loaded by the ``fast`` loader (libyaml's parser), or where it fails by the ``plain`` one.
+
+    The pure-Python parser is ten times slower but its errors are the ones a user is told
+    (the same loader, so the same data, where both read the text).
+    """
+    try:
+        return yaml.load(text, Loader=fast)
+    except yaml.YAMLError:
+        return yaml.load(text, Loader=plain)
 
 
-_TagTolerantLoader.add_multi_constructor(
-    "!", lambda loader, suffix, node: loader.construct_mapping(node, deep=True)
-)
+def _read_tags_through(loader_class):
+    """``loader_class`` reading a tagged mapping (``!UrdfArm {…}``) as a plain mapping."""
+    loader = type(f"TagTolerant{loader_class.__name__}", (loader_class,), {})
+    loader.add_multi_constructor("!", lambda loader, suffix, node: loader.construct_mapping(node, deep=True))
+    return loader
+
+
+_FAST_TAG_TOLERANT = _read_tags_through(_EVENT_PARSER)
+_TAG_TOLERANT = _read_tags_through(yaml.SafeLoader)
 
 
 def load_tagged_yaml(text):
@@ -139,7 +153,7 @@ def load_tagged_yaml(text):
     Refused beyond the node limit of :func:`check_yaml_size`.
     """
     check_yaml_size(text)
-    return yaml.load(text, Loader=_TagTolerantLoader)
+    return _load(text, _FAST_TAG_TOLERANT, _TAG_TOLERANT)
 
 
 class Tagged(dict):

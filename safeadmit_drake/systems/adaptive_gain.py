@@ -3,7 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from safeadmit_drake.laws.adaptive import active_entries, adaptation_matrix, switched_gain_rates
+from safeadmit_drake.laws.adaptive import adaptation_matrix
+from safeadmit_drake.laws.compiled_adaptive import applied_gain, gain_rates
 
 GAIN_INITIALIZATIONS = ("nominal", "zero")
 
@@ -15,7 +16,8 @@ class AdaptiveGain(LeafSystem):
     ``K̇ = -Γ B_aᵀ 𝒫 e_a Eᵀ`` (eq.Kuplaw), row by row: row ``i`` belongs to
     axis ``i`` and follows that axis's mode ``p_i``; the inactive rows are
     frozen (:func:`~safeadmit_drake.laws.adaptive.switched_gain_rates`). The
-    applied gain takes row ``i`` from ``K_{p_i}``.
+    applied gain takes row ``i`` from ``K_{p_i}``. Both are compiled laws
+    (:mod:`safeadmit_drake.laws.compiled_adaptive`).
 
     Input ports: ``task_state`` E (2m), ``reference_state`` E_r (2m),
     ``mode`` p (m).
@@ -57,10 +59,9 @@ class AdaptiveGain(LeafSystem):
 
     def _calc_gain(self, context, output):
         K = context.get_continuous_state_vector().CopyToVector()
-        output.SetFromVector(K[active_entries(self._mode.Eval(context))])
+        output.SetFromVector(applied_gain(K, self._mode.Eval(context)))
 
     def DoCalcTimeDerivatives(self, context, derivatives):
-        E = self._E.Eval(context)
-        e_a = E - self._E_r.Eval(context)
-        rates = switched_gain_rates(self._adaptation, e_a, E, self._mode.Eval(context))
-        derivatives.get_mutable_vector().SetFromVector(rates.ravel())
+        E, E_r, mode = self._E.Eval(context), self._E_r.Eval(context), self._mode.Eval(context)
+        rates = gain_rates(self._adaptation, E, E_r, mode)
+        derivatives.get_mutable_vector().SetFromVector(rates)

@@ -10,28 +10,25 @@ of :class:`~safeadmit_drake.laws.switching.SwitchingLaw` (``hysteresis``,
 
 Every transition is a Drake witness function on the law's guard with an
 unrestricted-update event, so the Simulator locates it in time; each is
-recorded as a :class:`SwitchEvent` in an abstract state.
+recorded as a :class:`SwitchEvent` in an abstract state. The rate and the
+guards are compiled laws (:mod:`safeadmit_drake.laws.compiled_reference`),
+the guards of every axis computed once per state (a cache entry the witnesses share).
 """
 
 import dataclasses
-import itertools
 
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import (
     LeafSystem,
     UnrestrictedUpdateEvent,
+    ValueProducer,
     WitnessFunctionDirection,
 )
 
-from safeadmit_drake.laws.admittance import (
-    input_matrix,
-    mode_matrix,
-    reference_model_rate,
-    second_order_matrix,
-)
-from safeadmit_drake.laws.invariance import axis_invariance_value
-from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
+from safeadmit_drake.laws.compiled_proposed import LAW_CODES, axis_table
+from safeadmit_drake.laws.compiled_reference import reference_guards, reference_rate
+from safeadmit_drake.laws.switching import SwitchingLaw
 
 __all__ = ["SwitchEvent", "SwitchLog", "SwitchedReferenceModel"]
 
@@ -123,13 +120,24 @@ class SwitchedReferenceModel(LeafSystem):
         xi_d = np.asarray(desired_position, dtype=float)
         m = xi_d.size
         self._m = m
-        self._B_a = input_matrix(virtual_mass)
-        # A_p of eq.refmodels for every mode vector p (2^m of them).
-        A_1, A_2 = second_order_matrix(*compliant), second_order_matrix(*stiff)
-        self._mode_matrices = {
-            mode: mode_matrix(mode, A_1, A_2) for mode in itertools.product((1.0, 2.0), repeat=m)
-        }
-        self._box = ReferenceBox.from_arrays(bound, envelope, stiff[0], virtual_mass, xi_d)
+        mass = np.broadcast_to(np.asarray(virtual_mass, dtype=float), (m,))
+        self._inverse_mass = 1.0 / mass
+        self._compliant = _gain_rows(compliant, m)
+        self._stiff = _gain_rows(stiff, m)
+        # The guards' laws read ξ_d, M_a, the bound and the stiff stiffness of each axis.
+        self._axes = axis_table(
+            m,
+            desired_position=xi_d,
+            mass=mass,
+            damping=0.0,
+            stiffness=0.0,
+            offset=bound.offset,
+            amplitude=bound.amplitude,
+            frequency=bound.frequency,
+            phase=bound.phase,
+            stiff_stiffness=self._stiff[0],
+        )
+        self._guard_law = (float(envelope), LAW_CODES[switching_law], self._law.hysteresis, _GUARD_CAP)
 
         self._force = self.DeclareVectorInputPort("interaction_force", m)
         state_index = self.DeclareContinuousState(m, m, 0)
@@ -137,11 +145,21 @@ class SwitchedReferenceModel(LeafSystem):
         self._log_index = self.DeclareAbstractState(AbstractValue.Make(None))
         self.DeclareStateOutputPort("reference_state", state_index)
         self.DeclareStateOutputPort("mode", mode_index)
+        self._guards = self.DeclareCacheEntry(
+            description="guards_and_invariance_values",
+            value_producer=ValueProducer(allocate=AbstractValue.Make(None).Clone, calc=self._calc_guards),
+            prerequisites_of_calc={
+                self.time_ticket(),
+                self.xc_ticket(),
+                self.xd_ticket(),
+                self._force.ticket(),
+            },
+        )
         self.DeclareVectorOutputPort(
             "invariance_value",
             m,
             self._calc_invariance_value,
-            prerequisites_of_calc={self.time_ticket(), self.xc_ticket(), self._force.ticket()},
+            prerequisites_of_calc={self._guards.ticket()},
         )
 
         self._witnesses = {}
@@ -152,13 +170,13 @@ class SwitchedReferenceModel(LeafSystem):
             self._witnesses[(i, 1)] = self.MakeWitnessFunction(
                 f"axis{i}_enters_stiff_mode",
                 WitnessFunctionDirection.kNegativeThenNonNegative,
-                lambda c, i=i: self._guard(c, i, 1),
+                lambda c, i=i: self._guards.Eval(c)[0, i],
                 UnrestrictedUpdateEvent(lambda c, e, s, i=i: self._switch(c, s, i, 1, 2)),
             )
             self._witnesses[(i, 2)] = self.MakeWitnessFunction(
                 f"axis{i}_returns_to_compliant_mode",
                 WitnessFunctionDirection.kPositiveThenNonPositive,
-                lambda c, i=i: self._guard(c, i, 2),
+                lambda c, i=i: self._guards.Eval(c)[0, i],
                 UnrestrictedUpdateEvent(lambda c, e, s, i=i: self._switch(c, s, i, 2, 1)),
             )
 
@@ -169,21 +187,35 @@ class SwitchedReferenceModel(LeafSystem):
         return [self._witnesses[(i, int(p[i]))] for i in range(self._m)]
 
     def DoCalcTimeDerivatives(self, context, derivatives):
-        x = context.get_continuous_state_vector().CopyToVector()
-        A = self._mode_matrices[tuple(context.get_discrete_state(0).get_value())]
         derivatives.get_mutable_vector().SetFromVector(
-            reference_model_rate(A, self._B_a, x, self._force.Eval(context))
+            reference_rate(
+                context.get_continuous_state_vector().CopyToVector(),
+                context.get_discrete_state(0).get_value(),
+                self._compliant,
+                self._stiff,
+                self._inverse_mass,
+                self._force.Eval(context),
+            )
         )
 
-    def axis_terms(self, context, i):
-        """Upper and lower ``(h, ḣ, γ)`` of axis ``i`` (see ``box_axis_terms``)."""
-        x = context.get_continuous_state_vector()
-        f = self._force.Eval(context)[i]
-        return self._box.axis_terms(context.get_time(), i, x[i], x[self._m + i], f)
+    def guards(self, context, modes=None):
+        """Each axis's guard ``min(g_i, cap)`` under ``modes`` (the context's by default) and its ``Φ_max``.
+
+        A (2, m) array: :func:`~safeadmit_drake.laws.compiled_reference.reference_guards`
+        on the reference state, ``f_ext`` and time of ``context``.
+        """
+        return reference_guards(
+            context.get_time(),
+            context.get_continuous_state_vector().CopyToVector(),
+            self._force.Eval(context),
+            context.get_discrete_state(0).get_value() if modes is None else modes,
+            self._axes,
+            *self._guard_law,
+        )
 
     def invariance_value(self, context, i):
         """``Φ_max`` of axis ``i`` (may be ``+inf``)."""
-        return axis_invariance_value(*self.axis_terms(context, i))
+        return float(self._guards.Eval(context)[1, i])
 
     def witness_distances(self, context):
         """Each active witness's distance from triggering, keyed by ``(axis, mode)``.
@@ -195,49 +227,38 @@ class SwitchedReferenceModel(LeafSystem):
         if not self._witnesses:
             return {}
         modes = context.get_discrete_state(0).get_value().tolist()
-        x = context.get_continuous_state_vector().CopyToVector().tolist()
-        force = self._force.Eval(context).tolist()
-        t, m = context.get_time(), self._m
-        distances = {}
-        for i, p in enumerate(modes):
-            mode = int(p)
-            guard = self._axis_guard(mode, t, i, x[i], x[m + i], force[i])
-            distances[(i, mode)] = -guard if mode == 1 else guard
-        return distances
+        guards = self._guards.Eval(context)[0].tolist()
+        pairs = enumerate(zip(modes, guards, strict=True))
+        return {(i, int(p)): (-guard if p == 1.0 else guard) for i, (p, guard) in pairs}
 
-    def _guard(self, context, i, mode):
-        """The switching law's guard of axis ``i`` in ``mode``, capped for the witness."""
-        x = context.get_continuous_state_vector()
-        force = self._force.Eval(context)[i]
-        return self._axis_guard(mode, context.get_time(), i, x[i], x[self._m + i], force)
-
-    def _axis_guard(self, mode, t, i, e_r, e_r_dot, force):
-        """:meth:`_guard` from axis ``i``'s reference error, its rate and ``f_ext,i`` at ``t``."""
-        return min(self._law.guard(mode, *self._box.axis_terms(t, i, e_r, e_r_dot, force)), _GUARD_CAP)
+    def _calc_guards(self, context, value):
+        value.set_value(self.guards(context))
 
     def _initialize_mode(self, context, state):
         """Start each axis in the mode its switching law asks for at t = 0."""
+        guards = self.guards(context, np.ones(self._m))[0]
         mode = state.get_mutable_discrete_state().get_mutable_vector(0)
         for i in range(self._m):
-            mode[i] = float(self._law.next_mode(1, self._guard(context, i, 1)))
+            mode[i] = float(self._law.next_mode(1, guards[i]))
 
     def _switch(self, context, state, i, from_mode, to_mode):
-        guard = self._guard(context, i, from_mode)
+        guard, phi = self._guards.Eval(context)[:, i].tolist()
         event = SwitchEvent(
-            time=context.get_time(),
-            axis=i,
-            from_mode=from_mode,
-            to_mode=to_mode,
-            phi=self.invariance_value(context, i),
-            guard=guard,
+            time=context.get_time(), axis=i, from_mode=from_mode, to_mode=to_mode, phi=phi, guard=guard
         )
         state.get_mutable_discrete_state().get_mutable_vector(0)[i] = float(to_mode)
         log = state.get_mutable_abstract_state(int(self._log_index))
         log.set_value(SwitchLog(event, log.get_value()))
 
     def _calc_invariance_value(self, context, output):
-        output.SetFromVector([self.invariance_value(context, i) for i in range(self._m)])
+        output.SetFromVector(self._guards.Eval(context)[1])
 
     def switch_events(self, context):
         """All switch events so far, oldest first."""
         return SwitchLog.events(context.get_abstract_state(int(self._log_index)).get_value())
+
+
+def _gain_rows(stiffness_and_damping, m):
+    """``(stiffness, damping)`` magnitudes of a mode as a (2, m) array."""
+    stiffness, damping = stiffness_and_damping
+    return np.array([np.broadcast_to(np.asarray(v, dtype=float), (m,)) for v in (stiffness, damping)])

@@ -4,7 +4,8 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import ValueProducer
 
 from safeadmit_drake.arms.task_space import TaskSpaceModel
-from safeadmit_drake.laws.admittance import admittance_command
+from safeadmit_drake.laws.compiled_admittance import admittance_input, mapped_torque, square_torque
+from safeadmit_drake.laws.redundancy import SINGULAR_TOLERANCE
 from safeadmit_drake.systems.recent_values import RECENT_POINTS, RecentValues
 from safeadmit_drake.systems.task_space_controller import TaskSpaceController
 
@@ -15,7 +16,9 @@ class TaskSpaceAdmittanceController(TaskSpaceController):
     ``u = ξ̈_d - M_a⁻¹(D_a ė + K_a e - u_c)`` (eq.erroradmittance, ``u_c`` of
     eq:control) and ``τ = M J⁺(u - J̇q̇) + C q̇ + G - Jᵀ f_ext``
     (eq.controlinput), all from the plant's own functions on a private
-    context, computed once per plant state (a cache entry). ``τ`` is a
+    context, computed once per plant state (a cache entry), and the laws
+    from ``u_c`` to ``τ`` in one compiled call
+    (:mod:`safeadmit_drake.laws.compiled_admittance`). ``τ`` is a
     function of the inputs alone and is kept for the last few inputs
     (:class:`~safeadmit_drake.systems.recent_values.RecentValues`): a witness
     isolation or a rejected step integrates again from its start, which
@@ -66,19 +69,30 @@ class TaskSpaceAdmittanceController(TaskSpaceController):
         kin = self._model.evaluate(self._x.Eval(context))
         value.set_value((kin, self._task_state(kin)))
 
-    def _command(self, context, E, f_ext):
-        K = self._K.Eval(context).reshape(self._m, 2 * self._m)
-        u_c = K @ E + f_ext
-        m = self._m
-        return admittance_command(E[:m], E[m:], u_c, self._mass, self._damping, self._stiffness)
+    def _torque_and_command(self, kin, E, f_ext, K):
+        """``(τ, u)`` at the kinematics ``kin`` and ``E``, for the force ``f_ext`` and the gain ``K``."""
+        laws = (E, f_ext, K, self._mass, self._damping, self._stiffness)
+        n = self._n
+        if kin.torque_map is not None:
+            out = mapped_torque(*laws, *kin.torque_map, kin.jacobian)
+        elif kin.jacobian.shape == (2, 2):
+            terms = (kin.jacobian, kin.bias_acceleration, kin.mass_matrix, kin.bias_force)
+            out = square_torque(*laws, *terms, SINGULAR_TOLERANCE)
+        else:
+            u = admittance_input(*laws)
+            return TaskSpaceModel.computed_torque(kin, u, f_ext), u
+        u = out[n:-1]
+        if out[-1]:  # near a singularity: the laws' own path, which raises there
+            return TaskSpaceModel.computed_torque(kin, u, f_ext), u
+        return out[:n], u
 
     def _calc_actuation(self, context, output):
-        f_ext = self._f.Eval(context)
-        inputs = (self._x.Eval(context).tobytes(), f_ext.tobytes(), self._K.Eval(context).tobytes())
+        x, f_ext, K = self._x.Eval(context), self._f.Eval(context), self._K.Eval(context)
+        inputs = (x.tobytes(), f_ext.tobytes(), K.tobytes())
         tau = self._recent_torques.get(inputs)
         if tau is None:
             kin, E = self._kinematics.Eval(context)
-            tau = TaskSpaceModel.computed_torque(kin, self._command(context, E, f_ext), f_ext)
+            tau = self._torque_and_command(kin, E, f_ext, K)[0]
             self._recent_torques.put(inputs, tau)
         output.SetFromVector(tau)
 
@@ -86,5 +100,6 @@ class TaskSpaceAdmittanceController(TaskSpaceController):
         output.SetFromVector(self._kinematics.Eval(context)[1])
 
     def _calc_task_command(self, context, output):
-        E = self._kinematics.Eval(context)[1]
-        output.SetFromVector(self._command(context, E, self._f.Eval(context)))
+        kin, E = self._kinematics.Eval(context)
+        f_ext, K = self._f.Eval(context), self._K.Eval(context)
+        output.SetFromVector(self._torque_and_command(kin, E, f_ext, K)[1])
