@@ -9,6 +9,7 @@ names a ``robot`` of the catalogue fills the arm's fields from its entry first
 """
 
 import copy
+import functools
 import pathlib
 import typing
 
@@ -61,7 +62,7 @@ def load_scenario(source, config_file=None, overrides=(), duration=None, config_
         beyond :data:`~safeadmit_drake.fields.domains.MAX_YAML_NODES`.
     """
     name, text, field = _source_text(source)
-    scenario = _overlay(Scenario(), text, field)
+    scenario = copy.deepcopy(_base_scenario(text, field))
     if not _sets_name(text):
         scenario.name = name
     if config_file is not None:
@@ -185,6 +186,13 @@ def field_type(scenario, path):
         hint = hints[key]
         node = getattr(node, key)
     return hint
+
+
+@functools.lru_cache(maxsize=16)
+def _base_scenario(text, field):
+    """The :class:`Scenario` defaults overlaid with the source's ``text``, read once per text (a campaign's
+    worker loads every run's scenario on the same one); callers change a deep copy."""
+    return _overlay(Scenario(), text, field)
 
 
 def _overlay(scenario, text, field):

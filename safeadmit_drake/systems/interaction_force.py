@@ -3,7 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from safeadmit_drake.laws.force_profiles import bump_force, paper_force, table_force
+from safeadmit_drake.laws.compiled_force_profiles import compiled_bump_force
+from safeadmit_drake.laws.force_profiles import paper_force, table_force
 
 
 class InteractionForce(LeafSystem):
@@ -44,9 +45,13 @@ class InteractionForce(LeafSystem):
 
     @classmethod
     def from_bumps(cls, bumps):
-        """Pushes with raised-cosine flanks, one row ``[centre, half_width, hold, peaks…]`` each."""
-        bumps = np.asarray(bumps, dtype=float)
-        return cls(np.zeros(bumps.shape[1] - 3), lambda t: bump_force(t, bumps))
+        """Pushes with raised-cosine flanks, one row ``[centre, half_width, hold, peaks…]`` each.
+
+        The profile is :func:`~safeadmit_drake.laws.force_profiles.bump_force`, compiled
+        (:func:`~safeadmit_drake.laws.compiled_force_profiles.compiled_bump_force`).
+        """
+        bumps = np.ascontiguousarray(bumps, dtype=float)
+        return cls(np.zeros(bumps.shape[1] - 3), lambda t: compiled_bump_force(t, bumps))
 
     def _calc_force(self, context, output):
         output.SetFromVector(self._profile(context.get_time()))
