@@ -19,6 +19,7 @@ the executor together. Every sample's scenario is written to
 """
 
 import concurrent.futures
+import copy
 import dataclasses
 import functools
 import hashlib
@@ -27,7 +28,9 @@ import json
 import pathlib
 
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.fields.domains import check_domains
 from safeadmit_drake.outputs.folder import atomic_write_text, own_folder
+from safeadmit_drake.outputs.run_files import PortableScenario
 from safeadmit_drake.scenario.load import applied_settings, dump_scenario
 from safeadmit_drake.simulation.metrics import VERDICT_COLUMNS
 from safeadmit_drake.sweep.run import METRIC_COLUMNS, SweepPoint, run_point
@@ -79,13 +82,25 @@ class CampaignRun(SweepPoint):
     """One run of a campaign: a sample's complete scenario (``config_text``) and a controller.
 
     ``sample`` names the sample (``mc-000042``, ``fa-proposed-actual-0007``)
-    and ``theta`` is its point of the unit cube.
+    and ``theta`` is its point of the unit cube. ``drawn`` is the sample's
+    :class:`~safeadmit_drake.scenario.schema.Scenario` (what ``config_text`` reads
+    back as) as a :class:`~safeadmit_drake.outputs.run_files.PortableScenario`:
+    a worker takes it instead of reading the text again.
     """
 
     campaign: str = ""
     phase: str = "monte-carlo"
     sample: str = ""
     theta: tuple = ()
+    drawn: object = dataclasses.field(default=None, compare=False, repr=False)
+
+    def load(self):
+        """The run's scenario: a copy of ``drawn``, checked, or else its text read (``SweepPoint.load``)."""
+        if self.drawn is None:
+            return super().load()
+        scenario = copy.deepcopy(self.drawn.scenario)
+        check_domains(scenario)
+        return scenario
 
     @functools.cached_property
     def key(self):
@@ -203,6 +218,7 @@ class CampaignSetup:
             phase=phase,
             sample=sample,
             theta=tuple(float(value) for value in theta),
+            drawn=PortableScenario(scenario),
         )
 
     def monte_carlo(self, controller, runs):

@@ -1,14 +1,17 @@
 """Campaign runs: their identity, their confirmation runs, and the manifest that guards a folder."""
 
+import dataclasses
 import json
 import os
+import pickle
 
 import numpy as np
 import pytest
 import yaml
 
 from safeadmit_drake.errors import ScenarioError
-from safeadmit_drake.scenario.load import load_scenario
+from safeadmit_drake.scenario.load import dump_scenario, load_scenario
+from safeadmit_drake.sweep.run import SweepPoint
 from safeadmit_drake.verify import prepare
 from safeadmit_drake.verify.runner import confirmation, manifest_differences, write_worst
 
@@ -23,6 +26,20 @@ def test_a_run_is_keyed_by_its_complete_scenario_and_controller():
     assert SETUP.run("ablf", THETA, "monte-carlo", "mc-000000").key != a.key
     assert SETUP.run("proposed", THETA * 0.9, "monte-carlo", "mc-000001").key != a.key
     assert yaml.safe_load(a.config_text)["controllers"] == ["proposed"]
+
+
+@pytest.mark.parametrize("refined", [False, True])
+@pytest.mark.parametrize("seed", range(5))
+def test_the_drawn_scenario_a_worker_takes_is_what_the_runs_text_reads_back_as(seed, refined):
+    """A worker skips reading the text; the scenario it takes is the text's, field for field."""
+    theta = np.random.default_rng(seed).uniform(size=SETUP.space.size)
+    run = SETUP.run("proposed", theta, "monte-carlo", f"mc-{seed:06d}", refined=refined)
+    run = pickle.loads(pickle.dumps(run))  # as a worker process receives it
+    taken = run.load()
+    assert taken is not run.load()  # a copy: a run's changes stay its own
+    read = SweepPoint.load(run)
+    assert dataclasses.replace(taken, simulator=None) == dataclasses.replace(read, simulator=None)
+    assert dump_scenario(taken) == dump_scenario(read) == run.config_text  # SimulatorConfig has no ==
 
 
 def test_monte_carlo_sample_k_is_the_same_interaction_for_every_controller():
