@@ -32,7 +32,7 @@ from safeadmit_drake.laws.redundancy import (
 )
 
 
-@dataclasses.dataclass
+@dataclasses.dataclass(slots=True)
 class TaskSpaceState:
     """Kinematics and dynamics of the arm at one state.
 
@@ -117,6 +117,10 @@ class TaskSpaceModel:
         self.frame = plant.GetFrameByName(frame_name)
         self.world = plant.world_frame()
         self.axes = np.asarray(axes, dtype=int)
+        # The task rows of a 3-row term: a slice where the axes are consecutive (a view, not a gather).
+        first = int(self.axes[0]) if self.axes.size else 0
+        consecutive = np.array_equal(self.axes, np.arange(first, first + self.axes.size))
+        self._rows = slice(first, first + self.axes.size) if consecutive else self.axes
         self._origin = np.zeros(3)
         self._last = (None, None)
         self.num_positions = plant.num_positions()
@@ -191,8 +195,8 @@ class TaskSpaceModel:
         last_key, last = self._last
         if key == last_key:
             return last
-        plant, ctx, frame, world, origin, axes = (
-            self.plant, self.context, self.frame, self.world, self._origin, self.axes
+        plant, ctx, frame, world, origin, rows = (
+            self.plant, self.context, self.frame, self.world, self._origin, self._rows
         )
         plant.SetPositionsAndVelocities(ctx, x)
         kV = JacobianWrtVariable.kV
@@ -200,9 +204,9 @@ class TaskSpaceModel:
             state = self._evaluate_redundant(x, kV)
         else:
             v = x[self.num_positions :]
-            p = plant.CalcPointsPositions(ctx, frame, origin, world)[axes, 0]
-            J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[axes]
-            Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[axes, 0]
+            p = plant.CalcPointsPositions(ctx, frame, origin, world)[rows, 0]
+            J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[rows]
+            Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[rows, 0]
             gravity = plant.CalcGravityGeneralizedForces(ctx) if self._has_gravity else self._no_gravity
             bias = self._bias_term(v) - gravity
             M = plant.CalcMassMatrix(ctx)
