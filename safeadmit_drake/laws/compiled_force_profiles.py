@@ -1,7 +1,9 @@
-"""A campaign's pushes, compiled (numba): :func:`~safeadmit_drake.laws.force_profiles.bump_force`.
+"""The human force's profiles, compiled (numba): the paper's and a campaign's pushes.
 
-A force source evaluates its profile at every derivative evaluation; a campaign's
-draws are pushes (``force.profile: bumps``), so theirs is compiled.
+A force source evaluates its profile at every derivative evaluation, so
+:func:`compiled_paper_force` (:func:`~safeadmit_drake.laws.force_profiles.paper_force`)
+and :func:`compiled_bump_force` (:func:`~safeadmit_drake.laws.force_profiles.bump_force`)
+are the same laws in one call each.
 """
 
 import math
@@ -27,3 +29,17 @@ def compiled_bump_force(t, bumps):
         for i in range(m):
             force[i] += shape * bumps[k, 3 + i]
     return force
+
+
+@compiled
+def compiled_paper_force(t, amplitude, literal):
+    """eq:external_force at ``t`` for the amplitudes ``a``: ``paper-literal`` if ``literal``, else smooth."""
+    if t < 10.0 or t >= 21.0:
+        shape = 0.0
+    elif t < 11.0:
+        shape = 1.0 - math.cos(0.3 * math.pi * t if literal else math.pi * (t - 10.0))
+    elif t < 20.0:
+        shape = 2.0
+    else:
+        shape = 1.0 + math.cos(0.3 * math.pi * t if literal else math.pi * (t - 20.0))
+    return shape * amplitude

@@ -22,6 +22,8 @@ mean of ``τ_ext`` over the interval: stable and free of ringing for
 
 import numpy as np
 
+from safeadmit_drake.laws.compiled_cache import compiled
+
 
 def residual_update(z, omega_last, omega, motor_torque, elapsed, inertia, damping, observer_gain):
     """Unscaled residual ``z = r/K_O`` after ``elapsed`` seconds of one sample interval.
@@ -44,6 +46,37 @@ def residual_update(z, omega_last, omega, motor_torque, elapsed, inertia, dampin
     omega = np.asarray(omega, dtype=float)
     integrand = motor_torque - 0.5 * damping * (omega_last + omega)
     return (1.0 - observer_gain * elapsed) * z + inertia * (omega - omega_last) - elapsed * integrand
+
+
+@compiled
+def packed_residual_update(memory, omega, motor_torque, t, inertia, damping, observer_gain):
+    """:func:`residual_update` on the packed memory of the last sample, compiled (numba).
+
+    Parameters
+    ----------
+    memory : (2n + 1,) ndarray
+        ``[z_{k-1}, ω_{k-1}, t_{k-1}]``.
+    omega, motor_torque : (n,) ndarray
+        Measured ``ω`` now and ``A_m V`` held over the interval.
+    t : float
+        Now; the elapsed time is ``t - t_{k-1}``.
+    inertia, damping, observer_gain : (n,) ndarray
+        ``J_eq``, ``B_eq`` and ``K_O``.
+
+    Returns
+    -------
+    (n,) ndarray
+        ``z`` now.
+    """
+    n = omega.size
+    elapsed = t - memory[2 * n]
+    z = np.empty(n)
+    for i in range(n):
+        integrand = motor_torque[i] - 0.5 * damping[i] * (memory[n + i] + omega[i])
+        z[i] = (1.0 - observer_gain[i] * elapsed) * memory[i] + inertia[i] * (omega[i] - memory[n + i]) - (
+            elapsed * integrand
+        )
+    return z
 
 
 def ramp_lag(observer_gain, period):

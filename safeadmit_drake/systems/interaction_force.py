@@ -3,8 +3,8 @@
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from safeadmit_drake.laws.compiled_force_profiles import compiled_bump_force
-from safeadmit_drake.laws.force_profiles import paper_force, table_force
+from safeadmit_drake.laws.compiled_force_profiles import compiled_bump_force, compiled_paper_force
+from safeadmit_drake.laws.force_profiles import table_force
 
 
 class InteractionForce(LeafSystem):
@@ -27,7 +27,8 @@ class InteractionForce(LeafSystem):
         if callable(profile):
             self._profile = profile
         elif profile in ("paper-smooth", "paper-literal"):
-            self._profile = lambda t: paper_force(t, amplitude, profile)
+            literal = profile == "paper-literal"
+            self._profile = lambda t: compiled_paper_force(t, amplitude, literal)
         else:
             raise ValueError(f"unknown force profile {profile!r}")
         self.DeclareVectorOutputPort(

@@ -3,13 +3,14 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, EventStatus, LeafSystem
 
-from safeadmit_drake.laws.residual_observer import residual_update
+from safeadmit_drake.laws.residual_observer import packed_residual_update
 
 
 class ResidualObserver(LeafSystem):
     """Estimate ``τ̂_ext = r`` and ``f̂_ext = r / l`` from voltage and measured velocity.
 
     Runs :func:`~safeadmit_drake.laws.residual_observer.residual_update`
+    (compiled: :func:`~safeadmit_drake.laws.residual_observer.packed_residual_update`)
     every ``period``: at sample ``t_k`` it commits ``z_k`` (``r_k = K_O z_k``)
     and ``ω_k``. The output is that law evaluated from the last committed
     sample to the current time and inputs, so at ``t_k`` it is already
@@ -44,11 +45,11 @@ class ResidualObserver(LeafSystem):
 
     def __init__(self, inertia, damping, torque_constant, link_length, observer_gain, period, size=1):
         super().__init__()
-        self._J = np.asarray(inertia, dtype=float)
-        self._B = np.asarray(damping, dtype=float)
-        self._A_m = np.asarray(torque_constant, dtype=float)
-        self._l = np.asarray(link_length, dtype=float)
-        self._K_O = np.asarray(observer_gain, dtype=float)
+        joints = (size,)
+        self._J, self._B, self._A_m, self._l, self._K_O = (
+            np.ascontiguousarray(np.broadcast_to(np.asarray(value, dtype=float), joints))
+            for value in (inertia, damping, torque_constant, link_length, observer_gain)
+        )
         if not np.all((self._K_O > 0) & (self._K_O * period < 1)):
             raise ValueError("observer_gain must satisfy 0 < K_O · period < 1")
         self._n = size
@@ -61,14 +62,11 @@ class ResidualObserver(LeafSystem):
         self.DeclareVectorOutputPort("force_estimate", size, self._calc_force_estimate)
 
     def _current_z(self, context):
-        x = context.get_discrete_state(self._state).get_value()
-        n = self._n
-        return residual_update(
-            x[:n],
-            x[n : 2 * n],
+        return packed_residual_update(
+            context.get_discrete_state(self._state).get_value(),
             self._velocity.Eval(context),
             self._A_m * self._voltage.Eval(context),
-            context.get_time() - x[2 * n],
+            context.get_time(),
             self._J,
             self._B,
             self._K_O,

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from safeadmit_drake.laws.residual_observer import ramp_lag, residual_update
+from safeadmit_drake.laws.residual_observer import packed_residual_update, ramp_lag, residual_update
 
 J, B, A_M = 0.0023, 0.0844, 0.129
 T = 1e-3
@@ -75,3 +75,19 @@ def test_vectorized_over_joints():
     z = residual_update([0.0, 0.1], [0.0, 1.0], [0.5, 1.0], [0.0, 0.2], T, J, B, 50.0)
     assert z.shape == (2,)
     assert z[0] == pytest.approx(J * 0.5 + T * B * 0.25)
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_packed_update_is_residual_update(seed):
+    """The compiled update on ``[z, ω, t]`` of the last sample: residual_update to a few ulps of its terms."""
+    rng = np.random.default_rng(seed)
+    n = 3
+    z, omega_last, omega, torque = (rng.normal(size=n) for _ in range(4))
+    inertia, damping, gain = rng.uniform(0.01, 0.1, n), rng.uniform(0, 0.05, n), rng.uniform(10, 500, n)
+    t_last, t = 1.25, 1.25 + rng.uniform(0, 1e-3)
+    elapsed = t - t_last  # as the packed update takes it from the two times
+    expected = residual_update(z, omega_last, omega, torque, elapsed, inertia, damping, gain)
+    memory = np.concatenate([z, omega_last, [t_last]])
+    got = packed_residual_update(memory, omega, torque, t, inertia, damping, gain)
+    scale = np.abs(z).max() + np.abs(inertia * (omega - omega_last)).max() + elapsed * np.abs(torque).max()
+    np.testing.assert_allclose(got, expected, rtol=0, atol=16 * np.finfo(float).eps * scale)
