@@ -6,6 +6,7 @@ from pydrake.systems.primitives import ConstantVectorSource
 
 from safeadmit_drake.laws.box_bound import BoxBound
 from safeadmit_drake.laws.invariance import axis_invariance_value, box_axis_terms
+from safeadmit_drake.systems import switched_reference_model
 from safeadmit_drake.systems.switched_reference_model import SwitchedReferenceModel
 
 XI_D = np.array([0.1, 0.2])
@@ -88,6 +89,27 @@ def test_witness_distances_are_positive_before_each_active_guard_triggers(mode):
         # Mode 1 leaves as Φ rises through 0; mode 2 returns as Φ + ε falls through 0.
         expected = -phi[i] if p == 1.0 else phi[i] + 1e-3
         assert distances[(i, int(p))] == pytest.approx(expected)
+
+
+def test_a_states_guards_are_computed_once_for_every_reader(monkeypatch):
+    """Φ_max's port, Φ_max per axis and the step control's distances (as the witnesses, which Drake
+    alone calls) share one evaluation of the guards per state; a new state (a new time) computes
+    them again."""
+    model = _model()
+    context = model.CreateDefaultContext()
+    context.SetContinuousState([0.12, 0.05, 0.2, -0.1])
+    model.GetInputPort("interaction_force").FixValue(context, [2.0, 0.0])
+    calls = []
+    law = switched_reference_model.reference_guards
+    monkeypatch.setattr(switched_reference_model, "reference_guards", lambda *a: calls.append(a) or law(*a))
+    phi = model.GetOutputPort("invariance_value").Eval(context)
+    distances = model.witness_distances(context)
+    assert [model.invariance_value(context, i) for i in range(2)] == phi.tolist()
+    assert len(calls) == 1
+    assert [distances[(i, 1)] for i in range(2)] == (-phi).tolist()  # mode 1: the guard is Φ_max
+    context.SetTime(1.0)
+    model.witness_distances(context)
+    assert len(calls) == 2
 
 
 def test_no_witness_distances_without_switching():
