@@ -128,3 +128,36 @@ def test_an_exit_called_inside_a_system_is_not_taken_for_a_failed_run(monkeypatc
     monkeypatch.setattr(diagrams, "add_interaction_force", exiting)
     with pytest.raises(SystemExit):
         _summary("duration=1")
+
+
+_LOADS_DURING_A_RUN = """
+import json, sys
+from safeadmit_drake.laws import (compiled_adaptive, compiled_admittance, compiled_force_profiles,
+                                  compiled_redundancy, compiled_reference)
+from safeadmit_drake.scenario.load import load_scenario
+from safeadmit_drake.simulation import simulate as S
+modules = (compiled_adaptive, compiled_admittance, compiled_force_profiles, compiled_redundancy,
+           compiled_reference)
+laws = [law for module in modules for law in vars(module).values() if hasattr(law, "signatures")]
+loaded = {}
+load = S.load_compiled_laws
+def recorded(diagram, handles):
+    load(diagram, handles)
+    loaded["before the run"] = [len(law.signatures) for law in laws]
+S.load_compiled_laws = recorded
+result = S.simulate(load_scenario(sys.argv[1], overrides=["controllers=[proposed]", "duration=11"]))
+print(json.dumps([loaded["before the run"], [len(law.signatures) for law in laws], result.failure is None]))
+"""
+
+
+@pytest.mark.parametrize("name", ["paper-tracking", "panda-box"])
+def test_a_run_loads_no_compiled_code_while_its_clock_runs(name):
+    """Every compiled law a continuous run calls is loaded before its wall time starts, in a fresh process."""
+    import subprocess
+
+    done = subprocess.run([sys.executable, "-c", _LOADS_DURING_A_RUN, name], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    before, after, completed = json.loads(done.stdout.strip().splitlines()[-1])
+    assert completed
+    assert sum(before) >= 4  # the reference's rate and guards, the gains, the torque, the force
+    assert after == before

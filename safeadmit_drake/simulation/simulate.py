@@ -177,6 +177,7 @@ def _simulate_once(scenario, controller, meshcat=None, push=None):
     guard = _RunGuard(diagram, scenario.max_steps, handles.update_timer, steps)
     simulator.set_monitor(guard)
     failure = None
+    load_compiled_laws(diagram, handles)
     start = time.perf_counter()
     try:
         simulator.Initialize()
@@ -233,6 +234,28 @@ def _simulate_once(scenario, controller, meshcat=None, push=None):
         num_derivative_evaluations=simulator.get_integrator().get_num_derivative_evaluations(),
         limit_breaches=breaches,
     )
+
+
+def load_compiled_laws(diagram, handles):
+    """One derivative evaluation and the witnesses' distances on a scratch context, before a run.
+
+    A compiled law's machine code is loaded at its first call in a process (numba: about 0.5 s
+    for the first law, a few milliseconds for each other); here, so that a run's wall time is its
+    simulation's alone, the first run of a process as the others. The scratch context leaves the
+    run's own untouched, and the laws are pure. An error here is the run's own at its start,
+    which the run meets and records.
+    """
+    scratch = diagram.CreateDefaultContext()
+    distances = _witness_distances(handles)
+    try:
+        diagram.CalcTimeDerivatives(scratch, diagram.AllocateTimeDerivatives())
+        if distances is not None:
+            distances(scratch)
+    except Exception:  # noqa: BLE001, S110 - the run meets it at its start and records it
+        pass
+    except SystemExit as error:  # a failed Drake check likewise; any other exit is the caller's
+        if not str(error).startswith(DRAKE_ASSERTION):
+            raise
 
 
 class _RunGuard:

@@ -138,6 +138,9 @@ class SwitchedReferenceModel(LeafSystem):
             stiff_stiffness=self._stiff[0],
         )
         self._guard_law = (float(envelope), LAW_CODES[switching_law], self._law.hysteresis, _GUARD_CAP)
+        # Mode 1 on every axis, read-only as the state's own modes are: the same compiled guards.
+        self._all_compliant = np.ones(m)
+        self._all_compliant.flags.writeable = False
 
         self._force = self.DeclareVectorInputPort("interaction_force", m)
         state_index = self.DeclareContinuousState(m, m, 0)
@@ -236,7 +239,7 @@ class SwitchedReferenceModel(LeafSystem):
 
     def _initialize_mode(self, context, state):
         """Start each axis in the mode its switching law asks for at t = 0."""
-        guards = self.guards(context, np.ones(self._m))[0]
+        guards = self.guards(context, self._all_compliant)[0]
         mode = state.get_mutable_discrete_state().get_mutable_vector(0)
         for i in range(self._m):
             mode[i] = float(self._law.next_mode(1, guards[i]))
