@@ -16,7 +16,7 @@ computes at every derivative evaluation and every witness evaluation, each in on
 import numpy as np
 
 from safeadmit_drake.laws.compiled_cache import compiled
-from safeadmit_drake.laws.compiled_proposed import axis_mode
+from safeadmit_drake.laws.compiled_proposed import axis_mode, axis_table
 
 
 @compiled
@@ -46,6 +46,24 @@ def reference_rate(reference, modes, compliant, stiff, inverse_mass, force):
     return rate
 
 
+def guard_table(bound, desired_position, virtual_mass, stiff_stiffness):
+    """:func:`reference_guards`' ``axes`` (m × 9): the columns its law reads, ``ξ_d``, ``M_a``, the
+    bound's and the stiff mode's stiffness; the admittance's damping and stiffness, which it does
+    not read, zero."""
+    return axis_table(
+        np.size(desired_position),
+        desired_position=desired_position,
+        mass=virtual_mass,
+        damping=0.0,
+        stiffness=0.0,
+        offset=bound.offset,
+        amplitude=bound.amplitude,
+        frequency=bound.frequency,
+        phase=bound.phase,
+        stiff_stiffness=stiff_stiffness,
+    )
+
+
 @compiled
 def reference_guards(t, reference, force, modes, axes, envelope, law, hysteresis, cap):
     """Each axis's guard, capped at ``cap``, and ``Φ_max``: a (2, m) array.
@@ -56,7 +74,8 @@ def reference_guards(t, reference, force, modes, axes, envelope, law, hysteresis
     reference, force, modes : (2m,), (m,), (m,) ndarray
         ``E_r``, ``f_ext`` and ``p``.
     axes : (m, 9) ndarray
-        The :data:`~safeadmit_drake.laws.compiled_proposed.AXIS_COLUMNS` of each axis.
+        The :data:`~safeadmit_drake.laws.compiled_proposed.AXIS_COLUMNS` of each axis
+        (:func:`guard_table`).
     envelope, law, hysteresis : float, int, float
         ``D̄``, the switching law's :data:`~safeadmit_drake.laws.compiled_proposed.LAW_CODES`
         entry and ``ε``.

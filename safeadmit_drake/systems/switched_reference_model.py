@@ -26,8 +26,8 @@ from pydrake.systems.framework import (
     WitnessFunctionDirection,
 )
 
-from safeadmit_drake.laws.compiled_proposed import LAW_CODES, axis_table
-from safeadmit_drake.laws.compiled_reference import reference_guards, reference_rate
+from safeadmit_drake.laws.compiled_proposed import LAW_CODES
+from safeadmit_drake.laws.compiled_reference import guard_table, reference_guards, reference_rate
 from safeadmit_drake.laws.switching import SwitchingLaw
 
 __all__ = ["SwitchEvent", "SwitchLog", "SwitchedReferenceModel"]
@@ -124,19 +124,7 @@ class SwitchedReferenceModel(LeafSystem):
         self._inverse_mass = 1.0 / mass
         self._compliant = _gain_rows(compliant, m)
         self._stiff = _gain_rows(stiff, m)
-        # The guards' laws read ξ_d, M_a, the bound and the stiff stiffness of each axis.
-        self._axes = axis_table(
-            m,
-            desired_position=xi_d,
-            mass=mass,
-            damping=0.0,
-            stiffness=0.0,
-            offset=bound.offset,
-            amplitude=bound.amplitude,
-            frequency=bound.frequency,
-            phase=bound.phase,
-            stiff_stiffness=self._stiff[0],
-        )
+        self._axes = guard_table(bound, xi_d, mass, self._stiff[0])
         self._guard_law = (float(envelope), LAW_CODES[switching_law], self._law.hysteresis, _GUARD_CAP)
         # Mode 1 on every axis, read-only as the state's own modes are: the same compiled guards.
         self._all_compliant = np.ones(m)

@@ -10,8 +10,8 @@ from safeadmit_drake.laws.admittance import (
     second_order_matrix,
 )
 from safeadmit_drake.laws.box_bound import BoxBound
-from safeadmit_drake.laws.compiled_proposed import LAW_CODES, axis_table
-from safeadmit_drake.laws.compiled_reference import reference_guards, reference_rate
+from safeadmit_drake.laws.compiled_proposed import LAW_CODES
+from safeadmit_drake.laws.compiled_reference import guard_table, reference_guards, reference_rate
 from safeadmit_drake.laws.invariance import axis_invariance_value
 from safeadmit_drake.laws.switching import ReferenceBox, SwitchingLaw
 
@@ -66,19 +66,7 @@ def test_the_rate_is_eq_refmodels_of_the_modes(seed):
 
 
 def _axes(problem):
-    bound = problem["bound"]
-    return axis_table(
-        M_AXES,
-        desired_position=problem["desired_position"],
-        mass=problem["mass"],
-        damping=0.0,
-        stiffness=0.0,
-        offset=bound.offset,
-        amplitude=bound.amplitude,
-        frequency=bound.frequency,
-        phase=bound.phase,
-        stiff_stiffness=problem["stiff"][0],
-    )
+    return guard_table(problem["bound"], problem["desired_position"], problem["mass"], problem["stiff"][0])
 
 
 @pytest.mark.parametrize("seed", range(30))
