@@ -43,7 +43,8 @@ def _clock_of(answers, packets=10):
 def test_each_packet_is_answered_in_time_late_or_never(answers, late, missing):
     clock, reflexes = _clock_of(answers)
     counts = clock.end()
-    assert counts == {"cycles": 10, "late_commands": late, "missing_commands": missing}
+    assert counts == {"cycles": 10, "late_commands": late, "missing_commands": missing,
+                      "first_packet": 0, "last_packet": 9}
     assert reflexes == []
 
 
@@ -62,7 +63,8 @@ def test_a_command_in_time_breaks_the_row():
     # Late commands count in the row as missing ones do: packet 19, the 20th, overdue at 21 ms.
     clock, reflexes = _clock_of({k: _sent(k) + 2.5e-3 for k in range(30)}, packets=30)
     assert reflexes[0] == IN_A_ROW + 1
-    assert clock.end() == {"cycles": 30, "late_commands": 30, "missing_commands": 0}
+    assert clock.end() == {"cycles": 30, "late_commands": 30, "missing_commands": 0,
+                           "first_packet": 0, "last_packet": 29}
 
 
 def test_commands_of_no_packet_of_the_motion_are_ignored_and_a_late_one_counts_once():
@@ -72,4 +74,10 @@ def test_commands_of_no_packet_of_the_motion_are_ignored_and_a_late_one_counts_o
     assert not clock.settle(2e-3)  # overdue
     clock.answered(42, 2.5e-3)
     clock.answered(42, 2.6e-3)
-    assert clock.end() == {"cycles": 1, "late_commands": 1, "missing_commands": 0}
+    assert clock.end() == {"cycles": 1, "late_commands": 1, "missing_commands": 0,
+                           "first_packet": 42, "last_packet": 42}
+
+
+def test_a_motion_without_packets_has_no_first_or_last():
+    counts = PacketClock(PERIOD).end()
+    assert counts["cycles"] == 0 and counts["first_packet"] is None and counts["last_packet"] is None

@@ -83,12 +83,37 @@ def _skipped(read):
     return int(np.sum(np.diff(read) - 1))
 
 
-def test_a_client_that_answers_at_once_has_no_late_or_missing_command(stand_in):
+def _within(read, counts):
+    """The packets of the motion the client did not read up to its last read, and those after it.
+
+    The client's first command races with the next packet, so that its first read may be of a
+    packet sent before the motion; libfranka answers the packets after its last read itself, in
+    its loop that ends the motion.
+    """
+    first, last = counts["first_packet"], counts["last_packet"]
+    assert counts["cycles"] == last - first + 1  # every packet sent during the motion counted
+    within = read[read >= first]
+    assert within.size >= read.size - 1 and within[-1] <= last
+    return int(within[-1] - first + 1 - within.size), int(last - within[-1])
+
+
+LATE_SHARE = 0.05
+"""The share of late commands a client answering at once may have: the kernel may hold off a
+Python client for a millisecond on a machine running other work (measured here: 0 to 21 in
+1,000, 21 with the test suite running beside); the robot stops the motion only after 20 in a
+row, which the test asserts does not happen. The clock's accounting of late commands is tested
+exactly, on a clock of its own, in test_packet_clock.py."""
+
+
+def test_a_client_that_answers_at_once_has_no_missing_command_and_few_late(stand_in):
     read = _answer(stand_in.hostname)
     counts = stand_in.motion_counts()
-    assert _skipped(read) == 0
-    assert counts["late_commands"] == 0 and counts["missing_commands"] == 0 and counts["reflexes"] == 0
-    assert counts["cycles"] == read.size  # every packet of the motion read, and answered
+    unread, _ = _within(read, counts)
+    assert _skipped(read) == 0 and unread == 0
+    # Every packet answered: those the client read, and those after its last that libfranka's
+    # loop ending the motion answered.
+    assert counts["missing_commands"] == 0 and counts["reflexes"] == 0
+    assert counts["late_commands"] <= LATE_SHARE * counts["cycles"]
 
 
 def test_a_client_sleeping_three_periods_in_some_cycles_is_late_there_and_skips_the_packets_sent_meanwhile(
@@ -96,13 +121,13 @@ def test_a_client_sleeping_three_periods_in_some_cycles_is_late_there_and_skips_
 ):
     read = _answer(stand_in.hostname, SLOW, DELAY)
     counts = stand_in.motion_counts()
+    unread, after_last_read = _within(read, counts)
     # Each slow cycle's answer comes 3 ms after its packet: late. libfranka then reads the newest
-    # packet; those it skipped are never answered: missing, as are any sent after its last read.
+    # packet; those it skipped are never answered: missing, as may be those sent after its last read.
     assert counts["late_commands"] >= len(SLOW)
-    assert 0 <= counts["missing_commands"] - _skipped(read) <= 1
-    assert counts["cycles"] == read.size + counts["missing_commands"]
+    assert unread <= counts["missing_commands"] <= unread + after_last_read
     # About DELAY / PERIOD packets go during each sleep, fewer only where the stand-in itself ran late.
-    assert _skipped(read) >= len(SLOW) - counts["overruns"]
+    assert unread >= len(SLOW) - counts["overruns"]
     assert counts["reflexes"] == 0  # 3 or 4 packets in a row without a command in time, not 20
 
 

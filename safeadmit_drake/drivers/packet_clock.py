@@ -44,6 +44,8 @@ class PacketClock:
         self.period = period
         self.in_a_row = in_a_row
         self.cycles = 0
+        self.first = None  # the message ids of the motion's first and last packets
+        self.last = None
         self.late = 0
         self.missing = 0
         self._due = collections.OrderedDict()  # message id -> deadline, the packets not settled yet
@@ -54,6 +56,8 @@ class PacketClock:
     def sent(self, message_id, at):
         """Packet ``message_id`` was sent at ``at``."""
         self.cycles += 1
+        self.first = message_id if self.first is None else self.first
+        self.last = message_id
         self._due[message_id] = at + self.period
 
     def answered(self, message_id, at):
@@ -88,9 +92,13 @@ class PacketClock:
         Returns
         -------
         dict
-            ``cycles``, ``late_commands`` and ``missing_commands``.
+            ``cycles``, ``late_commands`` and ``missing_commands``; ``first_packet`` and
+            ``last_packet``, the message ids of the motion's first and last packets (None
+            without a packet), which tell a client's reads within the motion from those before
+            its first command and after its last.
         """
         self.settle(math.inf)  # every packet not settled: answered, in time or late, or overdue
         self.missing += len(self._overdue)
         self._overdue.clear()
-        return {"cycles": self.cycles, "late_commands": self.late, "missing_commands": self.missing}
+        return {"cycles": self.cycles, "late_commands": self.late, "missing_commands": self.missing,
+                "first_packet": self.first, "last_packet": self.last}
