@@ -1,9 +1,12 @@
+import numpy as np
 import pytest
-from pydrake.common.yaml import yaml_load_typed
+import yaml
+from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.scenario.load import dump_scenario, load_scenario
 from safeadmit_drake.scenario.schema import Scenario, scenario_names
+from safeadmit_drake.scenario.yaml_text import dump_typed
 
 
 def test_paper_tracking_is_the_papers_main_simulation():
@@ -87,6 +90,37 @@ def test_dump_round_trips():
     again = yaml_load_typed(schema=Scenario, data=text)
     assert again.force == s.force and again.simulator.accuracy == 1e-5
     assert dump_scenario(again) == text
+
+
+@pytest.mark.parametrize("name", scenario_names())
+def test_the_libyaml_text_of_a_scenario_is_drakes_own(name):
+    # A campaign's and a sweep's keys hash this text: it must not change with the emitter.
+    scenario = load_scenario(name)
+    scenario.description = "ξ in ‖k_c‖: a \"quoted\", 'long' description # not a comment " * 4
+    scenario.force.values = [[0.1 * k + 1e-17, -3e300, float("inf")] for k in range(40)]
+    scenario.force.times = [k / 3 for k in range(40)]
+    for data in (scenario, scenario.arm, scenario.force):
+        assert dump_typed(data) == yaml_dump_typed(data)
+
+
+PRINTABLE = [chr(c) for c in range(32, 127)] + [" "] * 40 + ["#: ", "'", '"', "- ", ": ", "? ", "&", "*"] * 3
+ANY = [chr(c) for c in range(1, 128)] + list("ξ‖é😀\u00a0\u2028\ufeff\x85") + [" "] * 40
+
+
+@pytest.mark.parametrize("alphabet", [PRINTABLE, ANY], ids=["printable-ascii", "any"])
+def test_the_libyaml_text_of_any_name_and_description_is_drakes_own(alphabet):
+    rng = np.random.default_rng(len(alphabet))
+    scenario = load_scenario("paper-tracking")
+    for _ in range(200):
+        scenario.description = "".join(rng.choice(alphabet, size=rng.integers(0, 300)))
+        scenario.name = "".join(rng.choice(alphabet, size=rng.integers(0, 30)))
+        assert dump_typed(scenario) == yaml_dump_typed(scenario)
+
+
+def test_without_libyaml_the_text_is_drakes_own(monkeypatch):
+    scenario = load_scenario("paper-tracking")
+    monkeypatch.delattr(yaml, "CSafeDumper")
+    assert dump_typed(scenario) == yaml_dump_typed(scenario)
 
 
 def test_a_scenario_loads_from_a_name_a_file_or_text(tmp_path):

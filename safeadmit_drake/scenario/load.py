@@ -14,7 +14,7 @@ import pathlib
 import typing
 
 import yaml
-from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
+from pydrake.common.yaml import yaml_load_typed
 
 from safeadmit_drake.arms.catalogue import with_robot
 from safeadmit_drake.errors import ScenarioError
@@ -27,6 +27,7 @@ from safeadmit_drake.scenario.yaml_text import (
     Tagged,
     TaggingDumper,
     YamlTooLarge,
+    dump_typed,
     load_tagged_yaml,
     read_yaml_file,
 )
@@ -237,5 +238,7 @@ def _yaml_message(text):
 
 
 def dump_scenario(scenario):
-    """The scenario as YAML text (loads back with :func:`yaml_load_typed`)."""
-    return yaml_dump_typed(scenario)
+    """The scenario as YAML text (loads back with :func:`yaml_load_typed`): ``yaml_dump_typed``'s
+    text (:func:`~safeadmit_drake.scenario.yaml_text.dump_typed`), which a campaign's and a sweep's
+    keys hash."""
+    return dump_typed(scenario)

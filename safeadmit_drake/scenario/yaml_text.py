@@ -1,7 +1,9 @@
 """YAML text read within bounds: a file's size, a document's nodes with its aliases expanded, a list's rows;
-and the tagged mappings of a union field (``arm: !UrdfArm {…}``) read and written."""
+the tagged mappings of a union field (``arm: !UrdfArm {…}``) read and written; a typed object's text
+(:func:`dump_typed`) written by libyaml."""
 
 import yaml
+from pydrake.common import yaml as drake_yaml
 
 from safeadmit_drake.errors import ScenarioError
 from safeadmit_drake.fields.domains import (
@@ -169,3 +171,62 @@ class TaggingDumper(yaml.SafeDumper):
 
 
 TaggingDumper.add_representer(Tagged, lambda dumper, data: dumper.represent_mapping(data.tag, dict(data)))
+
+
+class _DrakeScalarTag(Exception):
+    """A scalar of a union's later variant, which Drake's own emitter tags (``!!float 1.0``)."""
+
+
+class _LibyamlFlowDumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
+    """Drake's "drake flow" style (pydrake's ``_DrakeFlowSchemaDumper``) on libyaml's emitter:
+    a mapping on one line only when empty, a sequence on one line when its items are scalars, a
+    dict's ``_tag`` as the mapping's tag."""
+
+    def represent_mapping(self, tag, mapping, flow_style=None):
+        node = super().represent_mapping(tag, mapping, flow_style)
+        node.flow_style = len(node.value) == 0
+        return node
+
+    def represent_tagged_dict(self, data):
+        if "_tag" in data:
+            data = dict(data)
+            return self.represent_mapping(data.pop("_tag"), data)
+        return self.represent_dict(data)
+
+    def refuse_explicit_scalar(self, data):
+        raise _DrakeScalarTag
+
+
+_LibyamlFlowDumper.add_representer(dict, _LibyamlFlowDumper.represent_tagged_dict)
+_LibyamlFlowDumper.add_representer(
+    drake_yaml._SchemaDumper.ExplicitScalar, _LibyamlFlowDumper.refuse_explicit_scalar
+)
+
+
+def dump_typed(data):
+    """``pydrake.common.yaml.yaml_dump_typed(data)``, the same text, emitted by libyaml (ten times faster).
+
+    Where PyYAML has no libyaml, for a scalar of a union's later variant (which Drake's emitter
+    tags with its own prefix) and for text beyond printable ASCII (whose escapes the two
+    emitters fold into lines differently), Drake's function writes it.
+    """
+    if not hasattr(yaml, "CSafeDumper"):
+        return drake_yaml.yaml_dump_typed(data)
+    root = drake_yaml._yaml_dump_typed_item(obj=data, schema=type(data))
+    if not _ascii_only(root):
+        return drake_yaml.yaml_dump_typed(data)
+    try:
+        return yaml.dump(root, Dumper=_LibyamlFlowDumper, default_flow_style=None, sort_keys=False)
+    except _DrakeScalarTag:
+        return drake_yaml.yaml_dump_typed(data)
+
+
+def _ascii_only(node):
+    """Whether every string of a tree of lists, dicts and scalars (keys too) is printable ASCII."""
+    if isinstance(node, str):
+        return node.isascii() and node.isprintable()
+    if isinstance(node, dict):
+        return all(_ascii_only(key) and _ascii_only(value) for key, value in node.items())
+    if isinstance(node, list):
+        return all(map(_ascii_only, node))
+    return True
