@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 import yaml
@@ -115,6 +117,17 @@ def test_the_libyaml_text_of_any_name_and_description_is_drakes_own(alphabet):
         scenario.description = "".join(rng.choice(alphabet, size=rng.integers(0, 300)))
         scenario.name = "".join(rng.choice(alphabet, size=rng.integers(0, 30)))
         assert dump_typed(scenario) == yaml_dump_typed(scenario)
+
+
+@dataclasses.dataclass
+class _Either:
+    value: str | float = "text"
+
+
+@pytest.mark.parametrize("value", ["text", 1.5])
+def test_a_scalar_of_a_unions_later_variant_keeps_drakes_tag(value):
+    assert dump_typed(_Either(value)) == yaml_dump_typed(_Either(value))
+    assert ("!!float" in dump_typed(_Either(value))) == isinstance(value, float)
 
 
 def test_without_libyaml_the_text_is_drakes_own(monkeypatch):
