@@ -8,6 +8,7 @@ with Drake's ``InverseKinematics`` for ξ = ξ_d and polished by Newton steps
 on the task residual.
 """
 
+import functools
 import logging
 import os
 
@@ -328,7 +329,7 @@ class UrdfArmModel:
         """
         if self.config.model_error.is_exact():
             return step_signals
-        model = self._kinematics_model()
+        model = self._kinematics
         xi_d = np.asarray(desired_position, dtype=float)
         rows = []
         for x in step_signals["plant_state"]:
@@ -347,8 +348,8 @@ class UrdfArmModel:
             reach, or ``arm.initial_positions`` when those do not put ξ at ξ_d.
         """
         cfg = self.config
-        plant = self.make_plant()
-        model = self._kinematics_model(plant)
+        model = self._kinematics
+        plant = model.plant
         xi_d = np.asarray(desired_position, dtype=float)
         if cfg.initial_positions:
             q = np.asarray(cfg.initial_positions, dtype=float)
@@ -391,7 +392,7 @@ class UrdfArmModel:
         """
         x, tau = step_signals["plant_state"], step_signals["actuation"]
         q = x[:, : self.num_positions]
-        model = self._kinematics_model()
+        model = self._kinematics
         start = model.orientation(q[0])
         drift = max(model.orientation_drift(model.orientation(row), start) for row in q)
         figures = {"orientation_drift": float(drift), **self.limits.figures(q, tau)}
@@ -413,14 +414,17 @@ class UrdfArmModel:
         ``q`` is found as :meth:`initial_positions` finds it for ξ_d.
         """
         q = self.initial_positions(position)
-        model = self._kinematics_model()
+        model = self._kinematics
         jacobian = model.evaluate(np.r_[q, np.zeros_like(q)]).jacobian
         return np.r_[q, np.linalg.pinv(jacobian) @ np.asarray(velocity, dtype=float)]
 
-    def _kinematics_model(self, plant=None):
-        """A :class:`TaskSpaceModel` for kinematics alone (no posture term)."""
+    @functools.cached_property
+    def _kinematics(self):
+        """A :class:`TaskSpaceModel` of the simulated arm for kinematics alone (no posture term),
+        on a plant of its own made once: the initial state's, the actual task state's and the
+        figures' of every run of this arm."""
         zeros = np.zeros(self.num_positions)
-        return TaskSpaceModel(plant or self.make_plant(), TASK_FRAME, self.axes, zeros, 0.0, 0.0)
+        return TaskSpaceModel(self.make_plant(), TASK_FRAME, self.axes, zeros, 0.0, 0.0)
 
     def _solve_inverse_kinematics(self, plant, xi_d):
         ik = InverseKinematics(plant)
