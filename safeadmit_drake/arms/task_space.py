@@ -17,6 +17,8 @@ import numpy as np
 from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 
+from safeadmit_drake.arms.plant_parts import apply_model_error
+from safeadmit_drake.arms.rigid_body_terms import RigidBodyTerms
 from safeadmit_drake.laws.compiled_redundancy import OK, redundant_arm_terms
 from safeadmit_drake.laws.redundancy import (
     POSTURE_DAMPING,
@@ -101,6 +103,15 @@ class TaskSpaceModel:
         ``posture_damping=0`` for no posture term.
     posture_damping : float or array_like
         ``K_d`` in 1/s (default 10, critical damping for ``K_p = 25``).
+    model_error : ModelError, optional
+        The links' masses, inertias and lengths scaled in the private context
+        (:func:`~safeadmit_drake.arms.plant_parts.apply_model_error`) before anything is
+        computed on it: the model of a controller that does not know the arm exactly.
+
+    Where the plant is a tree of revolute, prismatic and welded joints (any URDF arm), the
+    plant's terms are computed in one compiled call
+    (:class:`~safeadmit_drake.arms.rigid_body_terms.RigidBodyTerms`), equal to the plant's
+    own to rounding; otherwise by the plant's functions.
     """
 
     def __init__(
@@ -111,9 +122,12 @@ class TaskSpaceModel:
         nominal_posture=None,
         posture_stiffness=POSTURE_STIFFNESS,
         posture_damping=POSTURE_DAMPING,
+        model_error=None,
     ):
         self.plant = plant
         self.context = plant.CreateDefaultContext()
+        if model_error is not None:
+            apply_model_error(plant, self.context, model_error)
         self.frame = plant.GetFrameByName(frame_name)
         self.world = plant.world_frame()
         self.axes = np.asarray(axes, dtype=int)
@@ -128,6 +142,7 @@ class TaskSpaceModel:
         self._has_gravity = bool(np.any(plant.gravity_field().gravity_vector()))
         damping = self.joint_damping()
         self._damping = damping if np.any(damping) else None
+        self._terms = RigidBodyTerms.of_plant(plant, self.context, self.frame)
         self.redundant = plant.num_velocities() > len(self.axes)
         self.nominal_posture = None
         self._reference_rotation = None
@@ -195,13 +210,17 @@ class TaskSpaceModel:
         last_key, last = self._last
         if key == last_key:
             return last
+        if self._terms is not None:
+            state = self._evaluate_compiled(x)
+            self._last = (key, state)
+            return state
         plant, ctx, frame, world, origin, rows = (
             self.plant, self.context, self.frame, self.world, self._origin, self._rows
         )
         plant.SetPositionsAndVelocities(ctx, x)
         kV = JacobianWrtVariable.kV
         if self.redundant:
-            state = self._evaluate_redundant(x, kV)
+            state = self._evaluate_redundant(x, *self._plant_spatial_terms(kV))
         else:
             v = x[self.num_positions :]
             p = plant.CalcPointsPositions(ctx, frame, origin, world)[rows, 0]
@@ -214,23 +233,45 @@ class TaskSpaceModel:
         self._last = (key, state)
         return state
 
-    def _evaluate_redundant(self, x, kV):
-        """:meth:`evaluate` of a redundant arm: the plant's terms, then its laws in one compiled call."""
+    def _plant_spatial_terms(self, kV):
+        """``(X_WE, J_spatial, bias_spatial, M, C v, τ_g)`` from the plant's functions (private context)."""
         plant, ctx, frame, world, origin = self.plant, self.context, self.frame, self.world, self._origin
-        J_spatial = plant.CalcJacobianSpatialVelocity(ctx, kV, frame, origin, world, world)
-        bias_spatial = plant.CalcBiasSpatialAcceleration(ctx, kV, frame, origin, world, world).get_coeffs()
-        M = plant.CalcMassMatrix(ctx)
-        gravity = plant.CalcGravityGeneralizedForces(ctx) if self._has_gravity else self._no_gravity
+        return (
+            plant.CalcRelativeTransform(ctx, world, frame).GetAsMatrix4(),
+            plant.CalcJacobianSpatialVelocity(ctx, kV, frame, origin, world, world),
+            plant.CalcBiasSpatialAcceleration(ctx, kV, frame, origin, world, world).get_coeffs(),
+            plant.CalcMassMatrix(ctx),
+            plant.CalcBiasTerm(ctx),
+            plant.CalcGravityGeneralizedForces(ctx) if self._has_gravity else self._no_gravity,
+        )
+
+    def _evaluate_compiled(self, x):
+        """:meth:`evaluate` from the compiled rigid-body terms (:class:`RigidBodyTerms`)."""
         n_q = self.num_positions
+        q, v = x[:n_q], x[n_q:]
+        terms = self._terms(q, v)
+        if self.redundant:
+            return self._evaluate_redundant(x, *terms)
+        X_WE, J_spatial, bias_spatial, M, Cv, gravity = terms
+        rows = self._rows
+        J = J_spatial[3:][rows]
+        bias = Cv - gravity if self._damping is None else Cv + self._damping * v - gravity
+        return TaskSpaceState(X_WE[:3, 3][rows], J @ v, J, bias_spatial[3:][rows], M, bias, v,
+                              gravity_force=gravity)
+
+    def _evaluate_redundant(self, x, X_WE, J_spatial, bias_spatial, M, Cv, gravity):
+        """:meth:`evaluate` of a redundant arm: the plant's terms, then its laws in one compiled call."""
+        n_q = self.num_positions
+        v = x[n_q:]
         status, p, xi_dot, J, Jdot_v, bias, posture, J_w, r_w, J_bar, T_u, tau0 = redundant_arm_terms(
             x[:n_q],
-            x[n_q:],
+            v,
             self.axes,
-            plant.CalcRelativeTransform(ctx, world, frame).GetAsMatrix4(),
+            X_WE,
             J_spatial,
             bias_spatial,
             M,
-            self._bias_term(x[n_q:]),
+            Cv if self._damping is None else Cv + self._damping * v,
             gravity,
             *self._compiled_arguments,
         )

@@ -34,7 +34,6 @@ from safeadmit_drake.arms.physical_checks import (
 )
 from safeadmit_drake.arms.plant_parts import (
     actuate_every_joint,
-    apply_model_error,
     finalize,
     first_line,
     joint_actuators,
@@ -308,16 +307,15 @@ class UrdfArmModel:
         task, with the configuration's posture gains.
         """
         cfg = self.config
-        model = TaskSpaceModel(
+        return TaskSpaceModel(
             plant or self.make_plant(),
             TASK_FRAME,
             self.axes,
             nominal_posture=initial_positions if self.redundant else None,
             posture_stiffness=cfg.posture_stiffness,
             posture_damping=cfg.posture_damping,
+            model_error=cfg.model_error,
         )
-        apply_model_error(model.plant, model.context, cfg.model_error)
-        return model
 
     def with_actual_task_state(self, step_signals, desired_position):
         """The run's per-step signals, ``task_state`` the simulated arm's ``E = [ξ - ξ_d; ξ̇]``.
