@@ -116,6 +116,12 @@ class RigidBodyTerms:
         """:func:`tree_terms` at ``q``, ``v``."""
         return tree_terms(q, v, *self._arrays)
 
+    def frame_rows(self, Q, V):
+        """:func:`frame_rows` at the rows of ``Q``, ``V``."""
+        tree, axis, X_PF, X_MB, _, _, task_body, X_BE = self._arrays
+        Q, V = (np.ascontiguousarray(values, dtype=float) for values in (Q, V))
+        return frame_rows(Q, V, tree, axis, X_PF, X_MB, task_body, X_BE)
+
 
 def _tree_from_world(plant):
     """``(body, joint, reversed)`` of every body but the world, each after its inboard body; or None.
@@ -222,29 +228,10 @@ def _point_jacobian_into(J, k, point, tree, axes_W, origins_W):
 
 
 @compiled
-def tree_terms(q, v, tree, axis, X_PF, X_MB, inertial, reflected, task_body, X_BE):
-    """The rigid-body terms of a tree at ``q``, ``v`` (see the module docstring).
-
-    ``tree`` (bodies, 3) holds each body's parent (-1: the world), joint type and joint
-    coordinate (-1: a weld), parents before children; ``inertial`` (bodies, 16) its mass,
-    centre of mass in its frame, central inertia in its frame (row-major) and gravity.
-
-    Returns
-    -------
-    X_WE : (4, 4) ndarray
-        The task frame's pose in world.
-    J_E : (6, n) ndarray
-        ``[J_ω; J_v]`` of the task point (the plant's ``CalcJacobianSpatialVelocity``, ``kV``).
-    bias_E : (6,) ndarray
-        ``[α; a]`` of the task frame at ``v̇ = 0`` (``CalcBiasSpatialAcceleration``).
-    M : (n, n) ndarray
-    Cv : (n,) ndarray
-        ``C(q, v) v`` (``CalcBiasTerm``).
-    tau_g : (n,) ndarray
-        ``τ_g(q)`` (``CalcGravityGeneralizedForces``).
-    """
+def _forward(q, v, tree, axis, X_PF, X_MB):
+    """Every body's pose, its joint's axis and origin in world, and its angular velocity, and the
+    angular and linear (origin's) accelerations at ``v̇ = 0``: the tree's forward pass."""
     count = tree.shape[0]
-    n = v.size
     R_W = np.empty((count, 3, 3))
     p_W = np.empty((count, 3))
     axes_W = np.empty((count, 3))
@@ -296,6 +283,34 @@ def tree_terms(q, v, tree, axis, X_PF, X_MB, inertial, reflected, task_body, X_B
         omega[k, 0], omega[k, 1], omega[k, 2] = w
         alpha[k, 0], alpha[k, 1], alpha[k, 2] = al
         acc[k, 0], acc[k, 1], acc[k, 2] = a
+    return R_W, p_W, axes_W, origins_W, omega, alpha, acc
+
+
+@compiled
+def tree_terms(q, v, tree, axis, X_PF, X_MB, inertial, reflected, task_body, X_BE):
+    """The rigid-body terms of a tree at ``q``, ``v`` (see the module docstring).
+
+    ``tree`` (bodies, 3) holds each body's parent (-1: the world), joint type and joint
+    coordinate (-1: a weld), parents before children; ``inertial`` (bodies, 16) its mass,
+    centre of mass in its frame, central inertia in its frame (row-major) and gravity.
+
+    Returns
+    -------
+    X_WE : (4, 4) ndarray
+        The task frame's pose in world.
+    J_E : (6, n) ndarray
+        ``[J_ω; J_v]`` of the task point (the plant's ``CalcJacobianSpatialVelocity``, ``kV``).
+    bias_E : (6,) ndarray
+        ``[α; a]`` of the task frame at ``v̇ = 0`` (``CalcBiasSpatialAcceleration``).
+    M : (n, n) ndarray
+    Cv : (n,) ndarray
+        ``C(q, v) v`` (``CalcBiasTerm``).
+    tau_g : (n,) ndarray
+        ``τ_g(q)`` (``CalcGravityGeneralizedForces``).
+    """
+    n = v.size
+    count = tree.shape[0]
+    R_W, p_W, axes_W, origins_W, omega, alpha, acc = _forward(q, v, tree, axis, X_PF, X_MB)
     M = np.zeros((n, n))
     for i in range(n):
         M[i, i] = reflected[i]
@@ -344,3 +359,31 @@ def tree_terms(q, v, tree, axis, X_PF, X_MB, inertial, reflected, task_body, X_B
     bias_E[0], bias_E[1], bias_E[2] = al
     bias_E[3], bias_E[4], bias_E[5] = _add(_vec(acc[k]), _add(_cross(al, r_e), _cross(w, _cross(w, r_e))))
     return X_WE, J_E, bias_E, M, Cv, tau_g
+
+
+@compiled
+def frame_rows(Q, V, tree, axis, X_PF, X_MB, task_body, X_BE):
+    """The task frame's pose in world (rows, 4, 4) and its spatial velocity ``[ω; v]`` (rows, 6)
+    at each row of ``Q``, ``V``: the kinematics of a run's steps in one call."""
+    rows, n = Q.shape[0], Q.shape[1]
+    poses = np.empty((rows, 4, 4))
+    twists = np.zeros((rows, 6))
+    J = np.empty((6, n))
+    k = task_body
+    for row in range(rows):
+        poses[row] = np.eye(4)
+        if k < 0:  # a frame of the world
+            poses[row] = X_BE
+            continue
+        R_W, p_W, axes_W, origins_W, _, _, _ = _forward(Q[row], V[row], tree, axis, X_PF, X_MB)
+        R = R_W[k]
+        _times_into(poses[row, :3, :3], R, X_BE[:3, :3])
+        p_E = _add(_vec(p_W[k]), _apply(R, X_BE[:3, 3]))
+        poses[row, 0, 3], poses[row, 1, 3], poses[row, 2, 3] = p_E
+        _point_jacobian_into(J, k, p_E, tree, axes_W, origins_W)
+        for i in range(6):
+            total = 0.0
+            for j in range(n):
+                total += J[i, j] * V[row, j]
+            twists[row, i] = total
+    return poses, twists

@@ -307,6 +307,28 @@ class TaskSpaceModel:
         J = plant.CalcJacobianTranslationalVelocity(ctx, JacobianWrtVariable.kV, frame, origin, world, world)
         return p, J[axes] @ x[self.num_positions :]
 
+    def frame_rows(self, states):
+        """The end-effector frame's pose ``X_WE`` (N, 4, 4) and its point's velocity (N, 3) in world,
+        at each plant state of ``states`` (N, 2n): a run's steps at once.
+
+        One compiled call where the model has its :class:`RigidBodyTerms`, else the plant's
+        functions row by row; on the private context, as :meth:`point_state`.
+        """
+        states = np.asarray(states, dtype=float)
+        n_q = self.num_positions
+        if self._terms is not None:
+            poses, twists = self._terms.frame_rows(states[:, :n_q], states[:, n_q:])
+            return poses, twists[:, 3:]
+        plant, ctx, frame, world, origin = self.plant, self.context, self.frame, self.world, self._origin
+        kV = JacobianWrtVariable.kV
+        poses, velocities = np.empty((len(states), 4, 4)), np.empty((len(states), 3))
+        for row, x in enumerate(states):  # the plant's functions, row by row
+            plant.SetPositionsAndVelocities(ctx, x)
+            poses[row] = plant.CalcRelativeTransform(ctx, world, frame).GetAsMatrix4()
+            J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)
+            velocities[row] = J @ x[n_q:]
+        return poses, velocities
+
     def joint_damping(self):
         """The diagonal ``D`` of the joints' viscous damping ``-D v`` on the private context (n,)."""
         damping = np.zeros(self.plant.num_velocities())

@@ -55,6 +55,7 @@ from safeadmit_drake.arms.urdf_files import (
     with_inertials,
 )
 from safeadmit_drake.errors import ScenarioError
+from safeadmit_drake.laws.redundancy import rotation_angles
 from safeadmit_drake.models import MODELS_FOLDER
 
 TASK_FRAME = "safeadmit_task_point"
@@ -327,13 +328,9 @@ class UrdfArmModel:
         """
         if self.config.model_error.is_exact():
             return step_signals
-        model = self._kinematics
-        xi_d = np.asarray(desired_position, dtype=float)
-        rows = []
-        for x in step_signals["plant_state"]:
-            position, velocity = model.point_state(x)
-            rows.append(np.r_[position - xi_d, velocity])
-        actual = np.array(rows).reshape(len(step_signals["plant_state"]), 2 * xi_d.size)
+        poses, velocities = self._kinematics.frame_rows(step_signals["plant_state"])
+        axes, xi_d = list(self.axes), np.asarray(desired_position, dtype=float)
+        actual = np.hstack([poses[:, axes, 3] - xi_d, velocities[:, axes]])
         return {**step_signals, "model_task_state": step_signals["task_state"], "task_state": actual}
 
     def initial_positions(self, desired_position):
@@ -391,9 +388,9 @@ class UrdfArmModel:
         x, tau = step_signals["plant_state"], step_signals["actuation"]
         q = x[:, : self.num_positions]
         model = self._kinematics
-        start = model.orientation(q[0])
-        drift = max(model.orientation_drift(model.orientation(row), start) for row in q)
-        figures = {"orientation_drift": float(drift), **self.limits.figures(q, tau)}
+        rotations = model.frame_rows(x)[0][:, :3, :3]
+        drift = float(np.max(rotation_angles(rotations, rotations[0])))
+        figures = {"orientation_drift": drift, **self.limits.figures(q, tau)}
         if "disturbance" in step_signals:
             disturbance = step_signals["disturbance"]
             figures["disturbance_acceleration"] = max_force_acceleration(model, x, disturbance)

@@ -351,6 +351,15 @@ def rotation_angle(rotation, reference):
     return _axis_sine_and_angle(rotation, reference)[1]
 
 
+def rotation_angles(rotations, reference):
+    """:func:`rotation_angle` of each of ``rotations`` (N, 3, 3) against ``reference``, as an (N,) array."""
+    relative = np.asarray(rotations, dtype=float) @ np.asarray(reference, dtype=float).T
+    skew = 0.5 * np.stack([relative[:, 2, 1] - relative[:, 1, 2], relative[:, 0, 2] - relative[:, 2, 0],
+                           relative[:, 1, 0] - relative[:, 0, 1]], axis=1)
+    trace = relative[:, 0, 0] + relative[:, 1, 1] + relative[:, 2, 2]
+    return np.arctan2(np.sqrt(np.sum(skew * skew, axis=1)), 0.5 * (trace - 1.0))
+
+
 def rotation_error(rotation, reference):
     """The rotation vector ``θ a`` of ``R R₀ᵀ`` (world frame), with ``θ`` in ``[0, π]``.
 

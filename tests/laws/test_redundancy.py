@@ -12,6 +12,8 @@ from safeadmit_drake.laws.redundancy import (
     posture_acceleration,
     prioritized_joint_acceleration,
     redundant_joint_acceleration,
+    rotation_angle,
+    rotation_angles,
     rotation_error,
     secondary_inverse,
 )
@@ -242,3 +244,21 @@ def test_the_rotation_error_is_the_rotation_vector():
         K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
         R = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K  # Rodrigues
         np.testing.assert_allclose(rotation_error(R, np.eye(3)), angle * axis, atol=1e-12)
+
+
+def _rotation(axis, angle):
+    """Rodrigues' rotation by ``angle`` about the unit ``axis``."""
+    K = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+
+
+def test_the_angles_of_many_rotations_are_each_ones_angle():
+    rng = np.random.default_rng(11)
+    reference = _rotation(np.array([0.0, 0.6, 0.8]), 0.7)
+    angles = np.r_[0.0, 1e-9, 0.3, 1.5, np.pi - 1e-6, np.pi, rng.uniform(0.0, np.pi, 20)]
+    axes = rng.normal(size=(angles.size, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    rotations = np.array([_rotation(a, t) @ reference for a, t in zip(axes, angles, strict=True)])
+    got = rotation_angles(rotations, reference)
+    np.testing.assert_array_equal(got, [rotation_angle(R, reference) for R in rotations])
+    np.testing.assert_allclose(got, angles, rtol=0.0, atol=1e-7)  # atan2 of sine and cosine near π
