@@ -44,9 +44,8 @@ class RigidBodyTerms:
     Use :meth:`of_plant`; :meth:`__call__` gives the terms at a state.
     """
 
-    def __init__(self, arrays, num_velocities):
+    def __init__(self, arrays):
         self._arrays = arrays
-        self.num_velocities = num_velocities
 
     @classmethod
     def of_plant(cls, plant, context, frame):
@@ -110,7 +109,7 @@ class RigidBodyTerms:
         links = np.column_stack([parent, kind, coordinate]).astype(np.int64)
         inertial = np.column_stack([mass, com, inertia.reshape(count, 9), gravity])
         arrays = (links, axis, X_PF, X_MB, inertial, reflected, task_body, X_BE)
-        return cls(arrays, n)
+        return cls(arrays)
 
     def __call__(self, q, v):
         """:func:`tree_terms` at ``q``, ``v``."""
@@ -346,19 +345,29 @@ def tree_terms(q, v, tree, axis, X_PF, X_MB, inertial, reflected, task_body, X_B
     J_E = np.zeros((6, n))
     bias_E = np.zeros(6)
     k = task_body
-    if k < 0:  # a frame of the world
+    r_e = _task_frame_into(X_WE, J_E, k, X_BE, R_W, p_W, tree, axes_W, origins_W)
+    if k >= 0:
+        w, al = _vec(omega[k]), _vec(alpha[k])
+        bias_E[0], bias_E[1], bias_E[2] = al
+        bias_E[3], bias_E[4], bias_E[5] = _add(_vec(acc[k]), _add(_cross(al, r_e), _cross(w, _cross(w, r_e))))
+    return X_WE, J_E, bias_E, M, Cv, tau_g
+
+
+@compiled
+def _task_frame_into(X_WE, J_E, k, X_BE, R_W, p_W, tree, axes_W, origins_W):
+    """``X_WE`` (an identity on entry) and ``J_E`` of the task frame, fixed at ``X_BE`` on body
+    ``k`` (-1: the world); the task point's offset from the body's origin, in world."""
+    if k < 0:
         X_WE[:, :] = X_BE
-        return X_WE, J_E, bias_E, M, Cv, tau_g
+        J_E[:, :] = 0.0
+        return (0.0, 0.0, 0.0)
     R = R_W[k]
     _times_into(X_WE[:3, :3], R, X_BE[:3, :3])
     r_e = _apply(R, X_BE[:3, 3])
     p_E = _add(_vec(p_W[k]), r_e)
     X_WE[0, 3], X_WE[1, 3], X_WE[2, 3] = p_E
-    w, al = _vec(omega[k]), _vec(alpha[k])
     _point_jacobian_into(J_E, k, p_E, tree, axes_W, origins_W)
-    bias_E[0], bias_E[1], bias_E[2] = al
-    bias_E[3], bias_E[4], bias_E[5] = _add(_vec(acc[k]), _add(_cross(al, r_e), _cross(w, _cross(w, r_e))))
-    return X_WE, J_E, bias_E, M, Cv, tau_g
+    return r_e
 
 
 @compiled
@@ -367,20 +376,12 @@ def frame_rows(Q, V, tree, axis, X_PF, X_MB, task_body, X_BE):
     at each row of ``Q``, ``V``: the kinematics of a run's steps in one call."""
     rows, n = Q.shape[0], Q.shape[1]
     poses = np.empty((rows, 4, 4))
-    twists = np.zeros((rows, 6))
+    twists = np.empty((rows, 6))
     J = np.empty((6, n))
-    k = task_body
     for row in range(rows):
         poses[row] = np.eye(4)
-        if k < 0:  # a frame of the world
-            poses[row] = X_BE
-            continue
         R_W, p_W, axes_W, origins_W, _, _, _ = _forward(Q[row], V[row], tree, axis, X_PF, X_MB)
-        R = R_W[k]
-        _times_into(poses[row, :3, :3], R, X_BE[:3, :3])
-        p_E = _add(_vec(p_W[k]), _apply(R, X_BE[:3, 3]))
-        poses[row, 0, 3], poses[row, 1, 3], poses[row, 2, 3] = p_E
-        _point_jacobian_into(J, k, p_E, tree, axes_W, origins_W)
+        _task_frame_into(poses[row], J, task_body, X_BE, R_W, p_W, tree, axes_W, origins_W)
         for i in range(6):
             total = 0.0
             for j in range(n):

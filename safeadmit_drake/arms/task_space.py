@@ -227,7 +227,7 @@ class TaskSpaceModel:
             J = plant.CalcJacobianTranslationalVelocity(ctx, kV, frame, origin, world, world)[rows]
             Jdot_v = plant.CalcBiasTranslationalAcceleration(ctx, kV, frame, origin, world, world)[rows, 0]
             gravity = plant.CalcGravityGeneralizedForces(ctx) if self._has_gravity else self._no_gravity
-            bias = self._bias_term(v) - gravity
+            bias = self._with_damping(plant.CalcBiasTerm(ctx), v) - gravity
             M = plant.CalcMassMatrix(ctx)
             state = TaskSpaceState(p, J @ v, J, Jdot_v, M, bias, v, gravity_force=gravity)
         self._last = (key, state)
@@ -255,7 +255,7 @@ class TaskSpaceModel:
         X_WE, J_spatial, bias_spatial, M, Cv, gravity = terms
         rows = self._rows
         J = J_spatial[3:][rows]
-        bias = Cv - gravity if self._damping is None else Cv + self._damping * v - gravity
+        bias = self._with_damping(Cv, v) - gravity
         return TaskSpaceState(X_WE[:3, 3][rows], J @ v, J, bias_spatial[3:][rows], M, bias, v,
                               gravity_force=gravity)
 
@@ -271,7 +271,7 @@ class TaskSpaceModel:
             J_spatial,
             bias_spatial,
             M,
-            Cv if self._damping is None else Cv + self._damping * v,
+            self._with_damping(Cv, v),
             gravity,
             *self._compiled_arguments,
         )
@@ -283,14 +283,13 @@ class TaskSpaceModel:
             state._inverses[SINGULAR_TOLERANCE] = J_bar
         return state
 
-    def _bias_term(self, v):
-        """``C(q, v) v + D v`` on the private context: the velocity terms with the joints' damping.
+    def _with_damping(self, Cv, v):
+        """``C(q, v) v + D v``: the velocity terms with the joints' damping.
 
         The plant applies the URDF's joint damping ``-D v`` (its only joint friction: the
         continuous plant ignores ``friction``), so the model adds it to ``C v``.
         """
-        bias = self.plant.CalcBiasTerm(self.context)
-        return bias if self._damping is None else bias + self._damping * v
+        return Cv if self._damping is None else Cv + self._damping * v
 
     def point_state(self, x):
         """``(ξ, ξ̇)`` at plant state ``x = [q; v]``: the point's kinematics alone.
